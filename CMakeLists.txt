@@ -1,0 +1,75 @@
+cmake_minimum_required(VERSION 3.10)
+project(joint_kinetics C CXX)
+
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+option(JK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(JK_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(catkin REQUIRED COMPONENTS urdf kdl_parser)
+find_package(orocos_kdl REQUIRED)
+find_package(urdfdom REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES jk_core jk_adapter
+)
+
+# 1. C core (no ROS)
+add_subdirectory(src/core)
+
+# 2. adapter: urdfdom -> jk_model (C++, no ROS topics)
+add_library(jk_adapter STATIC src/adapter/urdf_model.cpp)
+target_include_directories(jk_adapter PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(jk_adapter PUBLIC jk_core ${catkin_LIBRARIES} ${urdfdom_LIBRARIES})
+target_compile_options(jk_adapter PRIVATE -Wall -Wextra -Wpedantic)
+
+# 4. tools
+add_executable(jk_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp)
+target_link_libraries(jk_analyze jk_adapter)
+target_compile_options(jk_analyze PRIVATE -Wall -Wextra -Wpedantic)
+
+add_executable(jk_bench src/tools/jk_bench.cpp src/tools/kdl_model.cpp)
+target_include_directories(jk_bench PRIVATE src/tools ${orocos_kdl_INCLUDE_DIRS})
+target_link_libraries(jk_bench jk_adapter ${orocos_kdl_LIBRARIES} ${catkin_LIBRARIES})
+target_compile_options(jk_bench PRIVATE -Wall -Wextra)
+target_compile_definitions(jk_bench PRIVATE JK_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/urdf")
+
+# tests: plain GoogleTest under ctest (catkin's run_tests exits 0 on failure)
+if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  set(JK_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
+  function(jk_test name)
+    add_executable(${name} test/${name}.cpp ${ARGN})
+    target_link_libraries(${name} jk_adapter GTest::gtest GTest::gtest_main pthread)
+    target_include_directories(${name} PRIVATE test src/tools ${orocos_kdl_INCLUDE_DIRS})
+    target_compile_definitions(${name} PRIVATE JK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    add_test(NAME ${name} COMMAND ${name})
+  endfunction()
+
+  jk_test(test_model)
+  jk_test(test_two_link)
+  jk_test(test_invariants)
+  jk_test(test_bad_input)
+  jk_test(test_alloc)
+  jk_test(test_filter)
+  jk_test(test_urdf_model)
+  jk_test(test_kdl src/tools/kdl_model.cpp)
+  target_link_libraries(test_kdl ${orocos_kdl_LIBRARIES})
+  add_test(NAME test_jk_analyze
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze.py
+            $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+
+install(TARGETS jk_analyze jk_bench
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(DIRECTORY urdf launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

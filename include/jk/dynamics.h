@@ -1,0 +1,122 @@
+/* joint_kinetics C core: algorithms.
+ *
+ * Every algorithm is int jk_xxx(const jk_model *m, jk_data *d, ...): it
+ * validates its inputs (sizes are implied by the model; values must be
+ * finite), returns JK_OK or a JK_E code with a message in d->error, and makes
+ * no heap allocation. Optional inputs may be NULL and then mean zero.
+ *
+ * External forces `fext` are (nbody x 6) spatial forces applied ON each body
+ * BY the environment, in that body's coordinates about its origin (row 0, the
+ * world, is ignored). Build them with jk_wrench_world / jk_wrench_link.
+ */
+#ifndef JK_DYNAMICS_H
+#define JK_DYNAMICS_H
+
+#include "jk/model.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Forward kinematics: d->xrot, xpos, Xrot, Xpos, S at q (nq). Every algorithm
+ * below taking q calls it. */
+int jk_kinematics(const jk_model *m, jk_data *d, const double *q);
+
+/* Recursive Newton-Euler inverse dynamics (Featherstone RBDA Table 5.1), with
+ * gravity as a fictitious base acceleration.
+ * q (nq), qd (nv), qdd (nv), fext (nbody x 6) -> tau (nv), N or N*m.
+ * Also leaves d->v, d->a and d->f (joint reaction wrenches). */
+int jk_rnea(const jk_model *m, jk_data *d, const double *q, const double *qd,
+            const double *qdd, const double *fext, double *tau);
+
+/* Gravity vector G(q) (nv): effort that holds the model still. */
+int jk_gravity(const jk_model *m, jk_data *d, const double *q, double *g);
+
+/* Coriolis/centrifugal vector C(q, qd) (nv), gravity and qdd excluded. */
+int jk_coriolis(const jk_model *m, jk_data *d, const double *q,
+                const double *qd, double *c);
+
+/* Coriolis matrix Cm (nv x nv, row-major) with Cm qd = C(q, qd) and
+ * dM/dt - 2 Cm skew-symmetric (Christoffel-consistent factorisation,
+ * Echeandia & Wensing 2021). Uses d->scratch. */
+int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q,
+                       const double *qd, double *Cm);
+
+/* Composite rigid body algorithm: joint-space mass matrix into d->M
+ * (RBDA Table 6.2). */
+int jk_crba(const jk_model *m, jk_data *d, const double *q);
+
+/* Factor d->M = L^T L exploiting the tree's sparsity (RBDA Table 6.3), into
+ * d->L. JK_E_SINGULAR (naming the joint) if M is not positive definite. */
+int jk_factor(const jk_model *m, jk_data *d);
+
+/* x <- M^-1 x using d->L (after jk_factor). x (nv). */
+void jk_solve(const jk_model *m, const jk_data *d, double *x);
+
+/* Articulated body algorithm forward dynamics (RBDA Table 7.1):
+ * q, qd, tau (nv), fext -> qdd (nv). */
+int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
+           const double *tau, const double *fext, double *qdd);
+
+/* Induced accelerations (the primer's qdd = M^-1 tau - M^-1 C - M^-1 G, split
+ * further): out is nv x (nv + 2 + nw), stored column by column (column k is
+ * the nv-vector out + k*nv):
+ *   columns 0..nv-1: acceleration caused by effort tau[j] alone,
+ *   column nv:       gravity (-M^-1 G),
+ *   column nv+1:     velocity terms (-M^-1 C),
+ *   column nv+2+w:   external wrench w (M^-1 J^T f), w < nw.
+ * The columns sum to the ABA qdd. Wrench w acts on body w_body[w] with the
+ * spatial force w_f + 6*w (body coords, as fext). Leaves M and L in d. */
+int jk_induced(const jk_model *m, jk_data *d, const double *q,
+               const double *qd, const double *tau, int nw, const int *w_body,
+               const double *w_f, double *out);
+
+/* Kinetic and potential energy (J) at q, qd. PE = -sum m_i g . c_i with the
+ * world origin as reference. Either output may be NULL. */
+int jk_energy(const jk_model *m, jk_data *d, const double *q, const double *qd,
+              double *kinetic, double *potential);
+
+/* Joint power tau[k] * qd[k] (W) for every velocity coordinate. */
+void jk_joint_power(const jk_model *m, const double *tau, const double *qd,
+                    double *power);
+
+/* Segment powers at the joints, after jk_rnea (uses d->f, d->v): for joint i,
+ * proximal[i] = power flowing into body i through its proximal end,
+ * f_i . v_i, and distal[i] = power flowing into the parent at its distal end,
+ * -f_i . (X_i v_parent). proximal[i] + distal[i] = joint power of joint i
+ * (summed over its coordinates). Arrays (nbody); entry 0 is 0. */
+int jk_segment_power(const jk_model *m, const jk_data *d, double *proximal,
+                     double *distal);
+
+/* Spatial force in body coords (about the body origin) of a wrench given in
+ * the world frame: force (N) acting at world point (m) plus free moment
+ * (N*m). point and moment may be NULL (origin of body / zero). Needs
+ * jk_kinematics at the current q. */
+int jk_wrench_world(const jk_model *m, const jk_data *d, int body,
+                    const double force[3], const double point[3],
+                    const double moment[3], double f_body[6]);
+
+/* Spatial force in coords of link's body of a wrench [n; f] expressed in the
+ * link frame about the link origin. Position-independent. */
+int jk_wrench_link(const jk_model *m, int link, const double f_link[6],
+                   double f_body[6]);
+
+/* Pose of a link in the world after jk_kinematics: rot (9), pos (3). */
+void jk_link_pose(const jk_model *m, const jk_data *d, int link, double rot[9],
+                  double pos[3]);
+
+/* q_out = q (+) v * dt: adds on the configuration manifold (quaternions of
+ * floating joints are moved along the exponential map and stay unit). */
+void jk_integrate_q(const jk_model *m, const double *q, const double *v,
+                    double dt, double *q_out);
+
+/* One classical Runge-Kutta 4 step of the forward dynamics (ABA) with tau
+ * and fext held constant over the step. q, qd -> q_out, qd_out (may alias). */
+int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd,
+           const double *tau, const double *fext, double dt, double *q_out,
+           double *qd_out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif
