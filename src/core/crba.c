@@ -1,0 +1,93 @@
+/* Composite rigid body algorithm and the sparse L^T L factorisation of M. */
+#include "core.h"
+#include "jk/dynamics.h"
+
+int jk_crba(const jk_model *m, jk_data *d, const double *q) {
+  if (!m || !d) return JK_E_ARG;
+  int rc = jk_kinematics(m, d, q);
+  if (rc) return rc;
+  int nb = m->nbody, nv = m->nv;
+  /* composite inertias (m, h, I) per body, in body coords: 10 per body */
+  double *Ic = jk_scratch_aba(m, d);
+  for (int i = 0; i < nb; i++) {
+    double *c = Ic + 10 * i;
+    c[0] = m->body_mass[i];
+    memcpy(c + 1, m->body_mcom + 3 * i, 3 * sizeof(double));
+    memcpy(c + 4, m->body_inertia + 6 * i, 6 * sizeof(double));
+  }
+  memset(d->M, 0, (size_t)nv * (size_t)nv * sizeof(double));
+  for (int i = nb - 1; i > 0; i--) {
+    const double *c = Ic + 10 * i;
+    int p = m->body_parent[i], adr = m->body_dofadr[i];
+    for (int k = 0; k < m->body_nv[i]; k++) {
+      /* F = Ic S_k, then walk it to the root, projecting on every joint */
+      double F[6], Ft[6];
+      jk_inertia_mul(F, c[0], c + 1, c + 4, d->S + 6 * (adr + k));
+      int row = adr + k;
+      for (int kk = 0; kk <= k; kk++) {
+        double x = jk6_dot(d->S + 6 * (adr + kk), F);
+        d->M[row * nv + adr + kk] = d->M[(adr + kk) * nv + row] = x;
+      }
+      for (int j = i; m->body_parent[j] > 0; j = m->body_parent[j]) {
+        jkXT_force(Ft, d->Xrot + 9 * j, d->Xpos + 3 * j, F);
+        memcpy(F, Ft, sizeof F);
+        int pj = m->body_parent[j], pa = m->body_dofadr[pj];
+        for (int kk = 0; kk < m->body_nv[pj]; kk++) {
+          double x = jk6_dot(d->S + 6 * (pa + kk), F);
+          d->M[row * nv + pa + kk] = d->M[(pa + kk) * nv + row] = x;
+        }
+      }
+    }
+    if (p > 0) {
+      /* Ic_parent += X^T Ic X, with the child pose R = E^T, r in the parent */
+      const double *E = d->Xrot + 9 * i;
+      double R[9] = {E[0], E[3], E[6], E[1], E[4], E[7], E[2], E[5], E[8]}, h[3], I[6];
+      jk_inertia_to_parent(h, I, c[0], c + 1, c + 4, R, d->Xpos + 3 * i);
+      double *cp = Ic + 10 * p;
+      cp[0] += c[0];
+      for (int e = 0; e < 3; e++) cp[1 + e] += h[e];
+      for (int e = 0; e < 6; e++) cp[4 + e] += I[e];
+    }
+  }
+  return JK_OK;
+}
+
+int jk_factor(const jk_model *m, jk_data *d) {
+  if (!m || !d) return JK_E_ARG;
+  int nv = m->nv;
+  const int *lambda = m->dof_parent;
+  double *L = d->L;
+  memcpy(L, d->M, (size_t)nv * (size_t)nv * sizeof(double));
+  /* RBDA Table 6.3: only entries (k, ancestors of k) are non-zero */
+  for (int k = nv - 1; k >= 0; k--) {
+    double dk = L[k * nv + k];
+    if (!(dk > 0) || !isfinite(dk)) {
+      int b = m->dof_body[k];
+      return jk_fail(d, JK_E_SINGULAR,
+                     "mass matrix is not positive definite at coordinate %d (joint '%s'): "
+                     "the subtree moved by it has no inertia about its axis",
+                     k, m->body_jntname[b]);
+    }
+    dk = sqrt(dk);
+    L[k * nv + k] = dk;
+    for (int i = lambda[k]; i >= 0; i = lambda[i]) L[k * nv + i] /= dk;
+    for (int i = lambda[k]; i >= 0; i = lambda[i])
+      for (int j = i; j >= 0; j = lambda[j]) L[i * nv + j] -= L[k * nv + i] * L[k * nv + j];
+  }
+  return JK_OK;
+}
+
+void jk_solve(const jk_model *m, const jk_data *d, double *x) {
+  int nv = m->nv;
+  const int *lambda = m->dof_parent;
+  const double *L = d->L;
+  /* M = L^T L: solve L^T y = x, then L x = y (RBDA Table 6.4) */
+  for (int k = nv - 1; k >= 0; k--) {
+    x[k] /= L[k * nv + k];
+    for (int i = lambda[k]; i >= 0; i = lambda[i]) x[i] -= L[k * nv + i] * x[k];
+  }
+  for (int k = 0; k < nv; k++) {
+    for (int i = lambda[k]; i >= 0; i = lambda[i]) x[k] -= L[k * nv + i] * x[i];
+    x[k] /= L[k * nv + k];
+  }
+}

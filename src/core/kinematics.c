@@ -1,0 +1,132 @@
+/* Forward kinematics: joint transforms, parent-to-child transforms, world
+ * poses and motion subspaces. */
+#include <assert.h>
+
+#include "core.h"
+#include "jk/dynamics.h"
+
+/* joint transform of body i at its coordinates qi: child pose in the joint
+ * frame (RJ, pJ), and the motion subspace columns S (body coords) */
+static void joint_transform(const jk_model *m, int i, const double *qi, double RJ[9],
+                            double pJ[3], double *S) {
+  const double *a = m->body_axis + 3 * i;
+  switch (m->body_jnttype[i]) {
+    case JK_JOINT_REVOLUTE:
+      jk_axis_angle(RJ, a, qi[0]);
+      pJ[0] = pJ[1] = pJ[2] = 0;
+      S[0] = a[0]; S[1] = a[1]; S[2] = a[2]; S[3] = S[4] = S[5] = 0;
+      break;
+    default: /* prismatic; fixed joints make no bodies */
+      assert(m->body_jnttype[i] == JK_JOINT_PRISMATIC);
+      memset(RJ, 0, 9 * sizeof(double));
+      RJ[0] = RJ[4] = RJ[8] = 1;
+      pJ[0] = a[0] * qi[0]; pJ[1] = a[1] * qi[0]; pJ[2] = a[2] * qi[0];
+      S[0] = S[1] = S[2] = 0; S[3] = a[0]; S[4] = a[1]; S[5] = a[2];
+      break;
+    case JK_JOINT_FLOATING:
+      jk_quat_to_rot(RJ, qi + 3);
+      pJ[0] = qi[0]; pJ[1] = qi[1]; pJ[2] = qi[2];
+      memset(S, 0, 36 * sizeof(double));
+      for (int k = 0; k < 6; k++) S[6 * k + k] = 1;
+      break;
+    case JK_JOINT_PLANAR: {
+      const double *u1 = m->body_plane + 6 * i, *u2 = u1 + 3;
+      jk_axis_angle(RJ, a, qi[2]);
+      for (int k = 0; k < 3; k++) pJ[k] = qi[0] * u1[k] + qi[1] * u2[k];
+      /* translations are along u1, u2 of the joint frame, seen from the child */
+      memset(S, 0, 18 * sizeof(double));
+      jk3_mulT(S + 3, RJ, u1);
+      jk3_mulT(S + 9, RJ, u2);
+      S[12] = a[0]; S[13] = a[1]; S[14] = a[2];
+      break;
+    }
+  }
+}
+
+void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i, double cJ[6]) {
+  memset(cJ, 0, 6 * sizeof(double));
+  if (m->body_jnttype[i] != JK_JOINT_PLANAR || !qd_i) return;
+  /* S of the in-plane translations turns with theta: cJ = [0; -w_J x v_J] */
+  const double *S = d->S + 6 * m->body_dofadr[i];
+  const double *a = m->body_axis + 3 * i;
+  double vJ[3], w[3] = {a[0] * qd_i[2], a[1] * qd_i[2], a[2] * qd_i[2]}, c[3];
+  for (int k = 0; k < 3; k++) vJ[k] = S[3 + k] * qd_i[0] + S[9 + k] * qd_i[1];
+  jk3_cross(c, w, vJ);
+  cJ[3] = -c[0]; cJ[4] = -c[1]; cJ[5] = -c[2];
+}
+
+int jk_kinematics(const jk_model *m, jk_data *d, const double *q) {
+  if (!m || !d) return JK_E_ARG;
+  int rc = jk_check_q(m, d, q);
+  if (rc) return rc;
+  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  memcpy(d->xrot, I3, sizeof I3);
+  memset(d->xpos, 0, 3 * sizeof(double));
+  memcpy(d->Xrot, I3, sizeof I3);
+  memset(d->Xpos, 0, 3 * sizeof(double));
+  for (int i = 1; i < m->nbody; i++) {
+    double RJ[9], pJ[3], R[9], t[3];
+    const double *Rt = m->body_rot + 9 * i, *pt = m->body_pos + 3 * i;
+    joint_transform(m, i, q + m->body_qadr[i], RJ, pJ, d->S + 6 * m->body_dofadr[i]);
+    /* child pose in parent: tree placement then joint motion */
+    jk33_mul(R, Rt, RJ);
+    jk3_mul(t, Rt, pJ);
+    double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i;
+    for (int a = 0; a < 3; a++) {
+      r[a] = pt[a] + t[a];
+      for (int b = 0; b < 3; b++) E[3 * a + b] = R[3 * b + a];
+    }
+    /* world pose */
+    int p = m->body_parent[i];
+    jk33_mul(d->xrot + 9 * i, d->xrot + 9 * p, R);
+    jk3_mul(t, d->xrot + 9 * p, r);
+    for (int a = 0; a < 3; a++) d->xpos[3 * i + a] = d->xpos[3 * p + a] + t[a];
+  }
+  d->error[0] = 0;
+  return JK_OK;
+}
+
+int jk_wrench_world(const jk_model *m, const jk_data *d, int body, const double force[3],
+                    const double point[3], const double moment[3], double f_body[6]) {
+  if (!m || !d || !force || !f_body) return JK_E_ARG;
+  if (body < 0 || body >= m->nbody) return JK_E_ARG;
+  if (!jk_vec_finite(force, 3) || (point && !jk_vec_finite(point, 3)) ||
+      (moment && !jk_vec_finite(moment, 3)))
+    return JK_E_NONFINITE;
+  const double *R = d->xrot + 9 * body, *o = d->xpos + 3 * body;
+  /* moment about the body origin, world axes: (point - origin) x F + M */
+  double n[3] = {0, 0, 0};
+  if (point) {
+    double r[3] = {point[0] - o[0], point[1] - o[1], point[2] - o[2]};
+    jk3_cross(n, r, force);
+  }
+  if (moment)
+    for (int k = 0; k < 3; k++) n[k] += moment[k];
+  jk3_mulT(f_body, R, n);
+  jk3_mulT(f_body + 3, R, force);
+  return JK_OK;
+}
+
+int jk_wrench_link(const jk_model *m, int link, const double f_link[6], double f_body[6]) {
+  if (!m || !f_link || !f_body || link < 0 || link >= m->nlink) return JK_E_ARG;
+  if (!jk_vec_finite(f_link, 6)) return JK_E_NONFINITE;
+  const double *R = m->link_rot + 9 * link, *p = m->link_pos + 3 * link;
+  double n[3], f[3], pf[3];
+  jk3_mul(n, R, f_link);
+  jk3_mul(f, R, f_link + 3);
+  jk3_cross(pf, p, f);
+  for (int k = 0; k < 3; k++) {
+    f_body[k] = n[k] + pf[k];
+    f_body[3 + k] = f[k];
+  }
+  return JK_OK;
+}
+
+void jk_link_pose(const jk_model *m, const jk_data *d, int link, double rot[9], double pos[3]) {
+  int b = m->link_body[link];
+  const double *R = d->xrot + 9 * b;
+  double t[3];
+  jk33_mul(rot, R, m->link_rot + 9 * link);
+  jk3_mul(t, R, m->link_pos + 3 * link);
+  for (int k = 0; k < 3; k++) pos[k] = d->xpos[3 * b + k] + t[k];
+}

@@ -1,0 +1,653 @@
+/* Model building (the only place that allocates besides jk_data_create),
+ * input validation of links, data allocation, names and errors. */
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "core.h"
+
+const char *jk_strerror(int code) {
+  switch (code) {
+    case JK_OK: return "ok";
+    case JK_E_ARG: return "invalid argument";
+    case JK_E_SIZE: return "wrong size";
+    case JK_E_NONFINITE: return "non-finite number";
+    case JK_E_MASS: return "negative mass";
+    case JK_E_INERTIA: return "inertia not positive semi-definite";
+    case JK_E_TRIANGLE: return "inertia breaks the triangle inequality";
+    case JK_E_TOPOLOGY: return "bad tree topology";
+    case JK_E_AXIS: return "bad joint axis";
+    case JK_E_ROTATION: return "rotation not orthonormal";
+    case JK_E_SINGULAR: return "mass matrix not positive definite";
+    case JK_E_NOMEM: return "out of memory";
+    case JK_E_NAME: return "bad name";
+    case JK_E_JOINT: return "unsupported joint type";
+    default: return "unknown error";
+  }
+}
+
+int jk_joint_nq(jk_joint_type t) {
+  switch (t) {
+    case JK_JOINT_REVOLUTE: case JK_JOINT_PRISMATIC: return 1;
+    case JK_JOINT_FLOATING: return 7;
+    case JK_JOINT_PLANAR: return 3;
+    default: return 0;
+  }
+}
+
+int jk_joint_nv(jk_joint_type t) {
+  switch (t) {
+    case JK_JOINT_REVOLUTE: case JK_JOINT_PRISMATIC: return 1;
+    case JK_JOINT_FLOATING: return 6;
+    case JK_JOINT_PLANAR: return 3;
+    default: return 0;
+  }
+}
+
+jk_link_def jk_default_link_def(void) {
+  jk_link_def d;
+  memset(&d, 0, sizeof d);
+  d.parent = -1;
+  d.joint_type = JK_JOINT_FIXED;
+  d.joint_rot[0] = d.joint_rot[4] = d.joint_rot[8] = 1;
+  d.axis[2] = 1;
+  return d;
+}
+
+/* ---------------------------------------------------------------- helpers */
+
+void jk_axis_angle(double R[9], const double a[3], double angle) {
+  double s = sin(angle), c = cos(angle), t = 1 - c;
+  R[0] = t * a[0] * a[0] + c;        R[1] = t * a[0] * a[1] - s * a[2]; R[2] = t * a[0] * a[2] + s * a[1];
+  R[3] = t * a[0] * a[1] + s * a[2]; R[4] = t * a[1] * a[1] + c;        R[5] = t * a[1] * a[2] - s * a[0];
+  R[6] = t * a[0] * a[2] - s * a[1]; R[7] = t * a[1] * a[2] + s * a[0]; R[8] = t * a[2] * a[2] + c;
+}
+
+void jk_quat_to_rot(double R[9], const double q[4]) {
+  double x = q[0], y = q[1], z = q[2], w = q[3];
+  double n = x * x + y * y + z * z + w * w, s = 2 / n;
+  R[0] = 1 - s * (y * y + z * z); R[1] = s * (x * y - z * w);     R[2] = s * (x * z + y * w);
+  R[3] = s * (x * y + z * w);     R[4] = 1 - s * (x * x + z * z); R[5] = s * (y * z - x * w);
+  R[6] = s * (x * z - y * w);     R[7] = s * (y * z + x * w);     R[8] = 1 - s * (x * x + y * y);
+}
+
+static void sym_full(double F[9], const double I[6]) {
+  F[0] = I[0]; F[4] = I[1]; F[8] = I[2];
+  F[1] = F[3] = I[3];
+  F[2] = F[6] = I[4];
+  F[5] = F[7] = I[5];
+}
+
+static void sym_rotate(double out[6], const double R[9], const double I[6]) {
+  double F[9], RF[9], G[9], Rt[9];
+  sym_full(F, I);
+  jk33_mul(RF, R, F);
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) Rt[3 * i + j] = R[3 * j + i];
+  jk33_mul(G, RF, Rt);
+  out[0] = G[0]; out[1] = G[4]; out[2] = G[8];
+  out[3] = G[1]; out[4] = G[2]; out[5] = G[5];
+}
+
+void jk_inertia_to_parent(double h_out[3], double I_out[6], double m, const double h[3],
+                          const double I[6], const double R[9], const double p[3]) {
+  double hr[3], Ir[6];
+  jk3_mul(hr, R, h);
+  sym_rotate(Ir, R, I);
+  /* parallel axis from the child origin to the parent origin */
+  double hp = jk3_dot(hr, p), pp = jk3_dot(p, p);
+  double diag = 2 * hp + m * pp;
+  I_out[0] = Ir[0] + diag - 2 * hr[0] * p[0] - m * p[0] * p[0];
+  I_out[1] = Ir[1] + diag - 2 * hr[1] * p[1] - m * p[1] * p[1];
+  I_out[2] = Ir[2] + diag - 2 * hr[2] * p[2] - m * p[2] * p[2];
+  I_out[3] = Ir[3] - hr[0] * p[1] - p[0] * hr[1] - m * p[0] * p[1];
+  I_out[4] = Ir[4] - hr[0] * p[2] - p[0] * hr[2] - m * p[0] * p[2];
+  I_out[5] = Ir[5] - hr[1] * p[2] - p[1] * hr[2] - m * p[1] * p[2];
+  h_out[0] = hr[0] + m * p[0];
+  h_out[1] = hr[1] + m * p[1];
+  h_out[2] = hr[2] + m * p[2];
+}
+
+void jk_inertia_dense(double res[36], double m, const double h[3], const double I[6]) {
+  double F[9];
+  sym_full(F, I);
+  memset(res, 0, 36 * sizeof(double));
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) res[6 * i + j] = F[3 * i + j];
+  /* upper right = hx, lower left = hx^T */
+  double hx[9] = {0, -h[2], h[1], h[2], 0, -h[0], -h[1], h[0], 0};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      res[6 * i + 3 + j] = hx[3 * i + j];
+      res[6 * (3 + i) + j] = hx[3 * j + i];
+    }
+  res[21] = res[28] = res[35] = m;
+}
+
+/* eigenvalues of a symmetric 3x3 (cyclic Jacobi; setup-time only) */
+static void sym_eig(double ev[3], const double I[6]) {
+  double A[9];
+  sym_full(A, I);
+  for (int sweep = 0; sweep < 50; sweep++) {
+    double off = A[1] * A[1] + A[2] * A[2] + A[5] * A[5];
+    if (off < 1e-300) break;
+    for (int p = 0; p < 2; p++)
+      for (int q = p + 1; q < 3; q++) {
+        double apq = A[3 * p + q];
+        if (apq == 0) continue;
+        double theta = (A[3 * q + q] - A[3 * p + p]) / (2 * apq);
+        double t = (theta >= 0 ? 1 : -1) / (fabs(theta) + sqrt(theta * theta + 1));
+        double c = 1 / sqrt(t * t + 1), s = t * c;
+        for (int k = 0; k < 3; k++) { /* columns */
+          double akp = A[3 * k + p], akq = A[3 * k + q];
+          A[3 * k + p] = c * akp - s * akq;
+          A[3 * k + q] = s * akp + c * akq;
+        }
+        for (int k = 0; k < 3; k++) { /* rows */
+          double apk = A[3 * p + k], aqk = A[3 * q + k];
+          A[3 * p + k] = c * apk - s * aqk;
+          A[3 * q + k] = s * apk + c * aqk;
+        }
+      }
+  }
+  ev[0] = A[0]; ev[1] = A[4]; ev[2] = A[8];
+}
+
+int jk_fail(jk_data *d, int code, const char *fmt, ...) {
+  if (d) {
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(d->error, sizeof d->error, fmt, ap);
+    va_end(ap);
+  }
+  return code;
+}
+
+int jk_check_finite(jk_data *d, const char *what, const double *x, int n) {
+  for (int i = 0; i < n; i++)
+    if (!isfinite(x[i]))
+      return jk_fail(d, JK_E_NONFINITE, "%s[%d] is not finite (%g)", what, i, x[i]);
+  return JK_OK;
+}
+
+/* ---------------------------------------------------------------- builder */
+
+typedef struct {
+  jk_link_def def; /* name pointers replaced by offsets into names */
+  size_t name_off, jname_off;
+} link_rec;
+
+struct jk_builder {
+  link_rec *links;
+  int nlink, cap;
+  char *names;
+  size_t names_len, names_cap;
+  double gravity[3];
+  char error[256];
+};
+
+jk_builder *jk_builder_create(void) {
+  jk_builder *b = calloc(1, sizeof *b);
+  if (!b) return NULL;
+  b->gravity[2] = -9.81;
+  return b;
+}
+
+void jk_builder_destroy(jk_builder *b) {
+  if (!b) return;
+  free(b->links);
+  free(b->names);
+  free(b);
+}
+
+const char *jk_builder_error(const jk_builder *b) { return b ? b->error : "no builder"; }
+
+static int bfail(jk_builder *b, int code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static int bfail(jk_builder *b, int code, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  vsnprintf(b->error, sizeof b->error, fmt, ap);
+  va_end(ap);
+  return code;
+}
+
+static const char *bname(const jk_builder *b, size_t off) { return b->names + off; }
+
+static int push_name(jk_builder *b, const char *s, size_t *off) {
+  size_t n = strlen(s) + 1;
+  if (b->names_len + n > b->names_cap) {
+    size_t cap = 2 * (b->names_len + n) + 64;
+    char *p = realloc(b->names, cap);
+    if (!p) return JK_E_NOMEM;
+    b->names = p;
+    b->names_cap = cap;
+  }
+  memcpy(b->names + b->names_len, s, n);
+  *off = b->names_len;
+  b->names_len += n;
+  return JK_OK;
+}
+
+int jk_builder_set_gravity(jk_builder *b, const double g[3]) {
+  if (!b || !g) return JK_E_ARG;
+  if (!jk_vec_finite(g, 3)) return bfail(b, JK_E_NONFINITE, "gravity is not finite");
+  memcpy(b->gravity, g, sizeof b->gravity);
+  return JK_OK;
+}
+
+static int check_rotation(const double R[9]) {
+  double RtR[9];
+  jk33_mulT(RtR, R, R);
+  for (int i = 0; i < 9; i++)
+    if (fabs(RtR[i] - (i % 4 == 0 ? 1.0 : 0.0)) > 1e-9) return 0;
+  double det = R[0] * (R[4] * R[8] - R[5] * R[7]) - R[1] * (R[3] * R[8] - R[5] * R[6]) +
+               R[2] * (R[3] * R[7] - R[4] * R[6]);
+  return det > 0;
+}
+
+static const char *type_name(jk_joint_type t) {
+  switch (t) {
+    case JK_JOINT_FIXED: return "fixed";
+    case JK_JOINT_REVOLUTE: return "revolute";
+    case JK_JOINT_PRISMATIC: return "prismatic";
+    case JK_JOINT_FLOATING: return "floating";
+    case JK_JOINT_PLANAR: return "planar";
+  }
+  return "unknown";
+}
+
+int jk_builder_add_link(jk_builder *b, const jk_link_def *def) {
+  if (!b) return JK_E_ARG;
+  if (!def) return bfail(b, JK_E_ARG, "link definition is NULL");
+  const char *ln = def->name;
+  if (!ln || !*ln) return bfail(b, JK_E_NAME, "link %d has an empty name", b->nlink);
+  for (int i = 0; i < b->nlink; i++)
+    if (!strcmp(bname(b, b->links[i].name_off), ln))
+      return bfail(b, JK_E_NAME, "link '%s' is defined twice", ln);
+
+  /* topology: the root first, then children of earlier links */
+  if (b->nlink == 0 && def->parent != -1)
+    return bfail(b, JK_E_TOPOLOGY, "link '%s': the first link must be the root (parent -1)", ln);
+  if (b->nlink > 0 && (def->parent < 0 || def->parent >= b->nlink))
+    return bfail(b, JK_E_TOPOLOGY,
+                 def->parent < 0 ? "link '%s': second root (parent -1); the tree has one root"
+                                 : "link '%s': parent index %d is not an earlier link",
+                 ln, def->parent);
+
+  char jbuf[160];
+  const char *jn = def->joint_name;
+  if (!jn || !*jn) {
+    if (def->parent >= 0) return bfail(b, JK_E_NAME, "link '%s': its joint has no name", ln);
+    snprintf(jbuf, sizeof jbuf, "%s_root", ln);
+    jn = jbuf;
+  }
+  for (int i = 0; i < b->nlink; i++)
+    if (!strcmp(bname(b, b->links[i].jname_off), jn))
+      return bfail(b, JK_E_NAME, "joint '%s' (of link '%s') is defined twice", jn, ln);
+
+  jk_joint_type t = def->joint_type;
+  if (t < JK_JOINT_FIXED || t > JK_JOINT_PLANAR)
+    return bfail(b, JK_E_JOINT, "joint '%s': unknown joint type %d", jn, (int)t);
+  if (def->parent < 0 && (t == JK_JOINT_REVOLUTE || t == JK_JOINT_PRISMATIC))
+    return bfail(b, JK_E_JOINT, "joint '%s': the root attaches to the world by a fixed, floating or planar joint, not %s",
+                 jn, type_name(t));
+
+  /* numbers */
+  const struct { const char *what; const double *x; int n; } nums[] = {
+      {"joint origin", def->joint_pos, 3}, {"joint rotation", def->joint_rot, 9},
+      {"axis", def->axis, 3},              {"mass", &def->mass, 1},
+      {"centre of mass", def->com, 3},     {"inertia", def->inertia, 6}};
+  for (size_t k = 0; k < sizeof nums / sizeof nums[0]; k++)
+    if (!jk_vec_finite(nums[k].x, nums[k].n))
+      return bfail(b, JK_E_NONFINITE, "link '%s' (joint '%s'): %s is not finite", ln, jn, nums[k].what);
+  if (!check_rotation(def->joint_rot))
+    return bfail(b, JK_E_ROTATION, "joint '%s': origin rotation is not a proper orthonormal matrix", jn);
+
+  jk_link_def rec = *def;
+  if (t == JK_JOINT_REVOLUTE || t == JK_JOINT_PRISMATIC || t == JK_JOINT_PLANAR) {
+    double n = sqrt(jk3_dot(def->axis, def->axis));
+    if (!(n > 1e-12))
+      return bfail(b, JK_E_AXIS, "joint '%s': axis (%g %g %g) has zero length", jn, def->axis[0],
+                   def->axis[1], def->axis[2]);
+    for (int k = 0; k < 3; k++) rec.axis[k] = def->axis[k] / n;
+  }
+
+  /* physical validity of the inertia */
+  if (def->mass < 0)
+    return bfail(b, JK_E_MASS, "link '%s': negative mass %g kg", ln, def->mass);
+  double ev[3];
+  sym_eig(ev, def->inertia);
+  double tr = fabs(ev[0]) + fabs(ev[1]) + fabs(ev[2]);
+  double tol = 1e-9 * tr;
+  for (int k = 0; k < 3; k++)
+    if (ev[k] < -tol)
+      return bfail(b, JK_E_INERTIA,
+                   "link '%s': inertia is not positive semi-definite (principal moments %g %g %g kg m^2)",
+                   ln, ev[0], ev[1], ev[2]);
+  for (int k = 0; k < 3; k++)
+    if (ev[k] > ev[(k + 1) % 3] + ev[(k + 2) % 3] + tol)
+      return bfail(b, JK_E_TRIANGLE,
+                   "link '%s': principal moments %g %g %g kg m^2 break the triangle inequality", ln,
+                   ev[0], ev[1], ev[2]);
+
+  /* record */
+  if (b->nlink == b->cap) {
+    int cap = 2 * b->cap + 8;
+    link_rec *p = realloc(b->links, (size_t)cap * sizeof *p);
+    if (!p) return bfail(b, JK_E_NOMEM, "out of memory");
+    b->links = p;
+    b->cap = cap;
+  }
+  link_rec *r = &b->links[b->nlink];
+  r->def = rec;
+  r->def.name = r->def.joint_name = NULL;
+  if (push_name(b, ln, &r->name_off) || push_name(b, jn, &r->jname_off))
+    return bfail(b, JK_E_NOMEM, "out of memory");
+  b->error[0] = 0;
+  return b->nlink++;
+}
+
+/* ------------------------------------------------------------------ model */
+
+/* one block, carved in two passes: the first (base NULL) only counts */
+typedef struct {
+  char *base;
+  size_t used;
+} arena;
+
+static void *carve(arena *a, size_t bytes) {
+  size_t off = (a->used + 15) & ~(size_t)15;
+  a->used = off + bytes;
+  return a->base ? a->base + off : NULL;
+}
+
+static char *model_layout(arena *a, jk_model *m, size_t names_len) {
+  size_t nb = (size_t)m->nbody, nv = (size_t)m->nv, nl = (size_t)m->nlink;
+  m->body_parent = carve(a, nb * sizeof(int));
+  m->body_jnttype = carve(a, nb * sizeof(int));
+  m->body_qadr = carve(a, nb * sizeof(int));
+  m->body_dofadr = carve(a, nb * sizeof(int));
+  m->body_nv = carve(a, nb * sizeof(int));
+  m->body_link = carve(a, nb * sizeof(int));
+  m->body_pos = carve(a, nb * 3 * sizeof(double));
+  m->body_rot = carve(a, nb * 9 * sizeof(double));
+  m->body_axis = carve(a, nb * 3 * sizeof(double));
+  m->body_plane = carve(a, nb * 6 * sizeof(double));
+  m->body_mass = carve(a, nb * sizeof(double));
+  m->body_mcom = carve(a, nb * 3 * sizeof(double));
+  m->body_inertia = carve(a, nb * 6 * sizeof(double));
+  m->body_jntname = carve(a, nb * sizeof(char *));
+  m->dof_body = carve(a, (nv ? nv : 1) * sizeof(int));
+  m->dof_parent = carve(a, (nv ? nv : 1) * sizeof(int));
+  m->link_body = carve(a, nl * sizeof(int));
+  m->link_pos = carve(a, nl * 3 * sizeof(double));
+  m->link_rot = carve(a, nl * 9 * sizeof(double));
+  m->link_name = carve(a, nl * sizeof(char *));
+  return carve(a, names_len + 1); /* name pool */
+}
+
+/* compose placements: (R, p) = (R1, p1) o (R2, p2) */
+static void compose(double R[9], double p[3], const double R1[9], const double p1[3],
+                    const double R2[9], const double p2[3]) {
+  double t[3];
+  jk3_mul(t, R1, p2);
+  jk33_mul(R, R1, R2);
+  for (int k = 0; k < 3; k++) p[k] = p1[k] + t[k];
+}
+
+/* in-plane axes of a planar joint: u1 = projection of x (or y) on the plane */
+static void plane_axes(double u[6], const double n[3]) {
+  double e[3] = {1, 0, 0};
+  if (fabs(n[0]) > 0.9) { e[0] = 0; e[1] = 1; }
+  double d = jk3_dot(e, n);
+  double u1[3] = {e[0] - d * n[0], e[1] - d * n[1], e[2] - d * n[2]};
+  double l = sqrt(jk3_dot(u1, u1));
+  for (int k = 0; k < 3; k++) u[k] = u1[k] / l;
+  jk3_cross(u + 3, n, u);
+}
+
+jk_model *jk_builder_finish(jk_builder *b) {
+  if (!b) return NULL;
+  if (b->nlink == 0) {
+    bfail(b, JK_E_TOPOLOGY, "the model has no links");
+    return NULL;
+  }
+  const jk_link_def *root = &b->links[0].def;
+  int world_extra = root->joint_type != JK_JOINT_FIXED; /* world body besides the root link */
+
+  /* count bodies and coordinates */
+  jk_model shape;
+  memset(&shape, 0, sizeof shape);
+  shape.nlink = b->nlink;
+  shape.nbody = 1;
+  for (int l = 0; l < b->nlink; l++) {
+    jk_joint_type t = b->links[l].def.joint_type;
+    if (t != JK_JOINT_FIXED) {
+      shape.nbody++;
+      shape.nq += jk_joint_nq(t);
+      shape.nv += jk_joint_nv(t);
+    }
+  }
+  arena a = {NULL, 0};
+  model_layout(&a, &shape, b->names_len);
+  size_t head = (sizeof(jk_model) + 15) & ~(size_t)15;
+  char *block = calloc(1, head + a.used + 16);
+  if (!block) {
+    bfail(b, JK_E_NOMEM, "out of memory");
+    return NULL;
+  }
+  jk_model *m = (jk_model *)block;
+  *m = shape;
+  a.base = block + head;
+  a.used = 0;
+  char *pool = model_layout(&a, m, b->names_len);
+  memcpy(pool, b->names, b->names_len);
+  memcpy(m->gravity, b->gravity, sizeof m->gravity);
+
+  /* body 0: the world (= root link if welded) */
+  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  static const double Z3[3] = {0, 0, 0};
+  m->body_parent[0] = -1;
+  m->body_jnttype[0] = JK_JOINT_FIXED;
+  m->body_link[0] = world_extra ? -1 : 0;
+  memcpy(m->body_rot, I3, sizeof I3);
+  m->body_jntname[0] = pool + b->names_len; /* the empty string after the pool */
+  *m->body_jntname[0] = 0;
+
+  int nb = 1, qadr = 0, dofadr = 0;
+  for (int l = 0; l < b->nlink; l++) {
+    const link_rec *r = &b->links[l];
+    const jk_link_def *def = &r->def;
+    m->link_name[l] = pool + r->name_off;
+    int pl = def->parent;
+    /* placement of the joint frame in the parent body */
+    double R[9], p[3];
+    if (pl < 0) {
+      memcpy(R, def->joint_rot, sizeof R);
+      memcpy(p, def->joint_pos, sizeof p);
+    } else {
+      compose(R, p, m->link_rot + 9 * pl, m->link_pos + 3 * pl, def->joint_rot, def->joint_pos);
+    }
+    int body;
+    if (def->joint_type == JK_JOINT_FIXED) {
+      body = pl < 0 ? 0 : m->link_body[pl];
+      memcpy(m->link_rot + 9 * l, R, sizeof R);
+      memcpy(m->link_pos + 3 * l, p, sizeof p);
+    } else {
+      body = nb++;
+      m->body_parent[body] = pl < 0 ? 0 : m->link_body[pl];
+      m->body_jnttype[body] = def->joint_type;
+      m->body_qadr[body] = qadr;
+      m->body_dofadr[body] = dofadr;
+      m->body_nv[body] = jk_joint_nv(def->joint_type);
+      m->body_link[body] = l;
+      memcpy(m->body_rot + 9 * body, R, sizeof R);
+      memcpy(m->body_pos + 3 * body, p, sizeof p);
+      memcpy(m->body_axis + 3 * body, def->axis, sizeof def->axis);
+      if (def->joint_type == JK_JOINT_PLANAR) plane_axes(m->body_plane + 6 * body, def->axis);
+      m->body_jntname[body] = pool + r->jname_off;
+      /* the nearest ancestor coordinate for the sparse factorisation */
+      int anc = m->body_parent[body];
+      while (anc > 0 && m->body_nv[anc] == 0) anc = m->body_parent[anc];
+      int prev = anc > 0 ? m->body_dofadr[anc] + m->body_nv[anc] - 1 : -1;
+      for (int k = 0; k < m->body_nv[body]; k++) {
+        m->dof_body[dofadr + k] = body;
+        m->dof_parent[dofadr + k] = k == 0 ? prev : dofadr + k - 1;
+      }
+      qadr += jk_joint_nq(def->joint_type);
+      dofadr += m->body_nv[body];
+      memcpy(m->link_rot + 9 * l, I3, sizeof I3);
+      memcpy(m->link_pos + 3 * l, Z3, sizeof Z3);
+    }
+    m->link_body[l] = body;
+
+    /* fold the link's inertia into its body */
+    double h[3] = {def->mass * def->com[0], def->mass * def->com[1], def->mass * def->com[2]};
+    double Io[6];
+    memcpy(Io, def->inertia, sizeof Io);
+    /* about the link origin: I_c + m S(c), S(c) = |c|^2 1 - c c^T */
+    const double *c = def->com;
+    double mm = def->mass, cc = jk3_dot(c, c);
+    Io[0] += mm * (cc - c[0] * c[0]);
+    Io[1] += mm * (cc - c[1] * c[1]);
+    Io[2] += mm * (cc - c[2] * c[2]);
+    Io[3] -= mm * c[0] * c[1];
+    Io[4] -= mm * c[0] * c[2];
+    Io[5] -= mm * c[1] * c[2];
+    double hb[3], Ib[6];
+    jk_inertia_to_parent(hb, Ib, mm, h, Io, m->link_rot + 9 * l, m->link_pos + 3 * l);
+    m->body_mass[body] += mm;
+    for (int k = 0; k < 3; k++) m->body_mcom[3 * body + k] += hb[k];
+    for (int k = 0; k < 6; k++) m->body_inertia[6 * body + k] += Ib[k];
+  }
+  b->error[0] = 0;
+  return m;
+}
+
+void jk_model_destroy(jk_model *m) { free(m); }
+
+int jk_model_set_gravity(jk_model *m, const double g[3]) {
+  if (!m || !g) return JK_E_ARG;
+  if (!jk_vec_finite(g, 3)) return JK_E_NONFINITE;
+  memcpy(m->gravity, g, sizeof m->gravity);
+  return JK_OK;
+}
+
+int jk_model_link(const jk_model *m, const char *name) {
+  if (!m || !name) return -1;
+  for (int l = 0; l < m->nlink; l++)
+    if (!strcmp(m->link_name[l], name)) return l;
+  return -1;
+}
+
+int jk_model_joint(const jk_model *m, const char *name) {
+  if (!m || !name || !*name) return -1;
+  for (int i = 1; i < m->nbody; i++)
+    if (!strcmp(m->body_jntname[i], name)) return i;
+  return -1;
+}
+
+static int coord_name(const jk_model *m, int k, int position, char *buf, size_t len) {
+  static const char *planar[] = {"x", "y", "theta"};
+  static const char *floating_q[] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  static const char *floating_v[] = {"wx", "wy", "wz", "vx", "vy", "vz"};
+  if (!m || !buf || len == 0) return JK_E_ARG;
+  if (k < 0 || k >= (position ? m->nq : m->nv)) return JK_E_ARG;
+  int body = 1;
+  while (body + 1 < m->nbody &&
+         (position ? m->body_qadr[body + 1] : m->body_dofadr[body + 1]) <= k)
+    body++;
+  while (body < m->nbody && m->body_nv[body] == 0) body++;
+  int j = k - (position ? m->body_qadr[body] : m->body_dofadr[body]);
+  const char *jn = m->body_jntname[body];
+  int n;
+  switch (m->body_jnttype[body]) {
+    case JK_JOINT_PLANAR: n = snprintf(buf, len, "%s/%s", jn, planar[j]); break;
+    case JK_JOINT_FLOATING:
+      n = snprintf(buf, len, "%s/%s", jn, position ? floating_q[j] : floating_v[j]);
+      break;
+    default: n = snprintf(buf, len, "%s", jn); break;
+  }
+  return n < 0 || (size_t)n >= len ? JK_E_SIZE : JK_OK;
+}
+
+int jk_model_dof_name(const jk_model *m, int k, char *buf, size_t len) {
+  return coord_name(m, k, 0, buf, len);
+}
+
+int jk_model_q_name(const jk_model *m, int k, char *buf, size_t len) {
+  return coord_name(m, k, 1, buf, len);
+}
+
+void jk_model_neutral(const jk_model *m, double *q) {
+  memset(q, 0, (size_t)m->nq * sizeof(double));
+  for (int i = 1; i < m->nbody; i++)
+    if (m->body_jnttype[i] == JK_JOINT_FLOATING) q[m->body_qadr[i] + 6] = 1;
+}
+
+int jk_check_q(const jk_model *m, jk_data *d, const double *q) {
+  if (!q) return jk_fail(d, JK_E_ARG, "q is NULL");
+  int rc = jk_check_finite(d, "q", q, m->nq);
+  if (rc) return rc;
+  for (int i = 1; i < m->nbody; i++)
+    if (m->body_jnttype[i] == JK_JOINT_FLOATING) {
+      const double *qu = q + m->body_qadr[i] + 3;
+      double n = qu[0] * qu[0] + qu[1] * qu[1] + qu[2] * qu[2] + qu[3] * qu[3];
+      if (!(fabs(n - 1) < 1e-6))
+        return jk_fail(d, JK_E_ARG, "joint '%s': quaternion q[%d..%d] has norm %g, not 1",
+                       m->body_jntname[i], m->body_qadr[i] + 3, m->body_qadr[i] + 6, sqrt(n));
+    }
+  return JK_OK;
+}
+
+/* ------------------------------------------------------------------- data */
+
+static size_t scratch_size(const jk_model *m) {
+  size_t nb = (size_t)m->nbody, nv = (size_t)m->nv, nq = (size_t)m->nq;
+  return (78 * nb + 7 * nv) + (24 * nv + 16 * nb) + 3 * nv + (10 * nv + 2 * nq);
+}
+
+double *jk_scratch_aba(const jk_model *m, jk_data *d) {
+  (void)m;
+  return d->scratch;
+}
+double *jk_scratch_cormat(const jk_model *m, jk_data *d) {
+  return d->scratch + 78 * m->nbody + 7 * m->nv;
+}
+double *jk_scratch_induced(const jk_model *m, jk_data *d) {
+  return jk_scratch_cormat(m, d) + 24 * m->nv + 16 * m->nbody;
+}
+double *jk_scratch_rk4(const jk_model *m, jk_data *d) {
+  return jk_scratch_induced(m, d) + 3 * m->nv;
+}
+
+jk_data *jk_data_create(const jk_model *m) {
+  if (!m) return NULL;
+  size_t nb = (size_t)m->nbody, nv = (size_t)m->nv;
+  size_t n = 9 * nb + 3 * nb + 9 * nb + 3 * nb + 6 * nv + 4 * 6 * nb + 2 * nv * nv + scratch_size(m);
+  size_t head = (sizeof(jk_data) + 15) & ~(size_t)15;
+  char *block = calloc(1, head + (n + 1) * sizeof(double));
+  if (!block) return NULL;
+  jk_data *d = (jk_data *)block;
+  double *p = (double *)(block + head);
+  d->xrot = p; p += 9 * nb;
+  d->xpos = p; p += 3 * nb;
+  d->Xrot = p; p += 9 * nb;
+  d->Xpos = p; p += 3 * nb;
+  d->S = p; p += 6 * nv;
+  d->v = p; p += 6 * nb;
+  d->a = p; p += 6 * nb;
+  d->f = p; p += 6 * nb;
+  d->cJ = p; p += 6 * nb;
+  d->M = p; p += nv * nv;
+  d->L = p; p += nv * nv;
+  d->scratch = p;
+  d->nscratch = scratch_size(m);
+  return d;
+}
+
+void jk_data_destroy(jk_data *d) { free(d); }

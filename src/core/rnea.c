@@ -1,0 +1,102 @@
+/* Recursive Newton-Euler inverse dynamics and the vectors built from it. */
+#include "core.h"
+#include "jk/dynamics.h"
+
+/* the vector inputs of RNEA-like calls: finite where given */
+static int check_inputs(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
+                        const double *fext) {
+  int rc = JK_OK;
+  if (qd) rc = jk_check_finite(d, "qd", qd, m->nv);
+  if (!rc && qdd) rc = jk_check_finite(d, "qdd", qdd, m->nv);
+  if (!rc && fext) {
+    for (int i = 1; i < m->nbody && !rc; i++)
+      if (!jk_vec_finite(fext + 6 * i, 6))
+        rc = jk_fail(d, JK_E_NONFINITE, "fext of body %d (joint '%s') is not finite", i,
+                     m->body_jntname[i]);
+  }
+  return rc;
+}
+
+/* RBDA Table 5.1; gravity enters as the base acceleration -g when use_gravity */
+static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
+                      const double *fext, int use_gravity, double *tau) {
+  double *v = d->v, *a = d->a, *f = d->f;
+  memset(v, 0, 6 * sizeof(double));
+  memset(a, 0, 6 * sizeof(double));
+  if (use_gravity) {
+    a[3] = -m->gravity[0];
+    a[4] = -m->gravity[1];
+    a[5] = -m->gravity[2];
+  }
+  /* forward: velocities, accelerations and the net force of each body */
+  for (int i = 1; i < m->nbody; i++) {
+    int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
+    const double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i, *S = d->S + 6 * adr;
+    double *vi = v + 6 * i, *ai = a + 6 * i, *fi = f + 6 * i;
+    double vJ[6] = {0}, Iv[6], c[6];
+    jkX_motion(vi, E, r, v + 6 * p);
+    jkX_motion(ai, E, r, a + 6 * p);
+    for (int k = 0; k < nd; k++) {
+      double qdk = qd ? qd[adr + k] : 0, qddk = qdd ? qdd[adr + k] : 0;
+      for (int e = 0; e < 6; e++) {
+        vJ[e] += S[6 * k + e] * qdk;
+        ai[e] += S[6 * k + e] * qddk;
+      }
+    }
+    if (qd) {
+      for (int e = 0; e < 6; e++) vi[e] += vJ[e];
+      jk_joint_cJ(m, d, i, qd + adr, d->cJ + 6 * i);
+      jk_cross_motion(c, vi, vJ);
+      for (int e = 0; e < 6; e++) ai[e] += c[e] + d->cJ[6 * i + e];
+    } else {
+      memset(d->cJ + 6 * i, 0, 6 * sizeof(double));
+    }
+    double mass = m->body_mass[i];
+    const double *h = m->body_mcom + 3 * i, *I = m->body_inertia + 6 * i;
+    jk_inertia_mul(fi, mass, h, I, ai);
+    if (qd) {
+      jk_inertia_mul(Iv, mass, h, I, vi);
+      jk_cross_force(c, vi, Iv);
+      for (int e = 0; e < 6; e++) fi[e] += c[e];
+    }
+    if (fext)
+      for (int e = 0; e < 6; e++) fi[e] -= fext[6 * i + e];
+  }
+  /* backward: efforts, and each body's force passed on to its parent */
+  memset(f, 0, 6 * sizeof(double));
+  for (int i = m->nbody - 1; i > 0; i--) {
+    int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
+    const double *fi = f + 6 * i, *S = d->S + 6 * adr;
+    for (int k = 0; k < nd; k++) tau[adr + k] = jk6_dot(S + 6 * k, fi);
+    if (p > 0) {
+      double fp[6];
+      jkXT_force(fp, d->Xrot + 9 * i, d->Xpos + 3 * i, fi);
+      for (int e = 0; e < 6; e++) f[6 * p + e] += fp[e];
+    }
+  }
+}
+
+static int rnea_checked(const jk_model *m, jk_data *d, const double *q, const double *qd,
+                        const double *qdd, const double *fext, int use_gravity, double *tau) {
+  if (!m || !d) return JK_E_ARG;
+  if (!tau) return jk_fail(d, JK_E_ARG, "output array is NULL");
+  int rc = jk_kinematics(m, d, q);
+  if (!rc) rc = check_inputs(m, d, qd, qdd, fext);
+  if (rc) return rc;
+  rnea_pass(m, d, qd, qdd, fext, use_gravity, tau);
+  return JK_OK;
+}
+
+int jk_rnea(const jk_model *m, jk_data *d, const double *q, const double *qd,
+            const double *qdd, const double *fext, double *tau) {
+  return rnea_checked(m, d, q, qd, qdd, fext, 1, tau);
+}
+
+int jk_gravity(const jk_model *m, jk_data *d, const double *q, double *g) {
+  return rnea_checked(m, d, q, NULL, NULL, NULL, 1, g);
+}
+
+int jk_coriolis(const jk_model *m, jk_data *d, const double *q, const double *qd, double *c) {
+  if (m && d && !qd) return jk_fail(d, JK_E_ARG, "qd is NULL");
+  return rnea_checked(m, d, q, qd, NULL, NULL, 0, c);
+}
