@@ -129,6 +129,11 @@ inline Model random_model(std::mt19937 &rng, int n, unsigned types, bool floatin
     for (double &x : d.joint_pos) x = u(rng);
     random_rotation(rng, d.joint_rot);
     for (double &x : d.axis) x = nd(rng);
+    if (rng() % 2) {  // half the joints on a coordinate axis, either sign
+      int k = (int)(rng() % 3);
+      d.axis[0] = d.axis[1] = d.axis[2] = 0;
+      d.axis[k] = rng() % 2 ? 1 : -1;
+    }
     d.mass = mass(rng);
     for (double &x : d.com) x = u(rng);
     random_inertia(rng, d.inertia);

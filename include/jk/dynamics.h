@@ -18,14 +18,18 @@
 extern "C" {
 #endif
 
-/* Forward kinematics: d->xrot, xpos, Xrot, Xpos, S at q (nq). Every algorithm
- * below taking q calls it. */
+/* Forward kinematics: d->xrot, xpos, Xrot, Xpos, S at q (nq). The algorithms
+ * below that take q compute Xrot, Xpos and S themselves; the world poses
+ * xrot, xpos are filled only by this function, jk_energy and
+ * jk_coriolis_matrix. */
 int jk_kinematics(const jk_model *m, jk_data *d, const double *q);
 
 /* Recursive Newton-Euler inverse dynamics (Featherstone RBDA Table 5.1), with
  * gravity as a fictitious base acceleration.
  * q (nq), qd (nv), qdd (nv), fext (nbody x 6) -> tau (nv), N or N*m.
- * Also leaves d->v, d->a and d->f (joint reaction wrenches). */
+ * Also leaves d->v, d->a and d->f (joint reaction wrenches). fext in body
+ * coordinates does not depend on the world poses: build it with
+ * jk_wrench_world after jk_kinematics at the same q. */
 int jk_rnea(const jk_model *m, jk_data *d, const double *q, const double *qd,
             const double *qdd, const double *fext, double *tau);
 

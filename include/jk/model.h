@@ -125,6 +125,7 @@ struct jk_model {
   double *body_pos;       /* (nbody x 3) joint frame origin in parent body frame */
   double *body_rot;       /* (nbody x 9) joint frame rotation in parent body frame */
   double *body_axis;      /* (nbody x 3) unit joint axis (joint frame = body frame at q = 0) */
+  int *body_axis_code;    /* (nbody) axis along +-x, +-y, +-z: +-1, +-2, +-3; 0 other */
   double *body_plane;     /* (nbody x 6) planar joints: u1, u2 in the joint frame */
   double *body_mass;      /* (nbody) kg, welded links included */
   double *body_mcom;      /* (nbody x 3) mass * com in body frame (kg m) */

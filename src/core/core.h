@@ -134,6 +134,9 @@ int jk_check_finite(jk_data *d, const char *what, const double *x, int n);
 /* validates q (finite, quaternions non-zero) */
 int jk_check_q(const jk_model *m, jk_data *d, const double *q);
 
+/* jk_kinematics without the world poses (d->Xrot, Xpos, S only) */
+int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
+
 /* joint motion: fills S columns (nv_i x 6) and cJ of body i for velocity qd_i
  * (may be NULL) and q_i; used by the kinematics and by ABA/RNEA */
 void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i, double cJ[6]);

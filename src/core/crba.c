@@ -4,7 +4,7 @@
 
 int jk_crba(const jk_model *m, jk_data *d, const double *q) {
   if (!m || !d) return JK_E_ARG;
-  int rc = jk_kinematics(m, d, q);
+  int rc = jk_joint_kinematics(m, d, q);
   if (rc) return rc;
   int nb = m->nbody, nv = m->nv;
   /* composite inertias (m, h, I) per body, in body coords: 10 per body */

@@ -55,34 +55,69 @@ void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i,
   cJ[3] = -c[0]; cJ[4] = -c[1]; cJ[5] = -c[2];
 }
 
-int jk_kinematics(const jk_model *m, jk_data *d, const double *q) {
+/* E = (Rt Rot(e_k, angle))^T: the rotation only mixes two columns of Rt */
+static void revolute_axis_aligned(double E[9], const double Rt[9], int code, double angle) {
+  int k = (code > 0 ? code : -code) - 1, i1 = (k + 1) % 3, i2 = (k + 2) % 3;
+  double s = sin(angle), c = cos(angle);
+  if (code < 0) s = -s;
+  for (int e = 0; e < 3; e++) {
+    double a = Rt[3 * e + i1], b = Rt[3 * e + i2];
+    E[3 * i1 + e] = c * a + s * b;
+    E[3 * i2 + e] = c * b - s * a;
+    E[3 * k + e] = Rt[3 * e + k];
+  }
+}
+
+int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q) {
   if (!m || !d) return JK_E_ARG;
   int rc = jk_check_q(m, d, q);
   if (rc) return rc;
   static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-  memcpy(d->xrot, I3, sizeof I3);
-  memset(d->xpos, 0, 3 * sizeof(double));
   memcpy(d->Xrot, I3, sizeof I3);
   memset(d->Xpos, 0, 3 * sizeof(double));
   for (int i = 1; i < m->nbody; i++) {
-    double RJ[9], pJ[3], R[9], t[3];
     const double *Rt = m->body_rot + 9 * i, *pt = m->body_pos + 3 * i;
-    joint_transform(m, i, q + m->body_qadr[i], RJ, pJ, d->S + 6 * m->body_dofadr[i]);
+    double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i, *S = d->S + 6 * m->body_dofadr[i];
+    int code = m->body_axis_code[i];
+    if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code) {
+      /* the common case, without the general rotation product */
+      const double *a = m->body_axis + 3 * i;
+      revolute_axis_aligned(E, Rt, code, q[m->body_qadr[i]]);
+      memcpy(r, pt, 3 * sizeof(double));
+      S[0] = a[0]; S[1] = a[1]; S[2] = a[2]; S[3] = S[4] = S[5] = 0;
+      continue;
+    }
+    double RJ[9], pJ[3], R[9], t[3];
+    joint_transform(m, i, q + m->body_qadr[i], RJ, pJ, S);
     /* child pose in parent: tree placement then joint motion */
     jk33_mul(R, Rt, RJ);
     jk3_mul(t, Rt, pJ);
-    double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i;
     for (int a = 0; a < 3; a++) {
       r[a] = pt[a] + t[a];
       for (int b = 0; b < 3; b++) E[3 * a + b] = R[3 * b + a];
     }
-    /* world pose */
-    int p = m->body_parent[i];
-    jk33_mul(d->xrot + 9 * i, d->xrot + 9 * p, R);
-    jk3_mul(t, d->xrot + 9 * p, r);
-    for (int a = 0; a < 3; a++) d->xpos[3 * i + a] = d->xpos[3 * p + a] + t[a];
   }
   d->error[0] = 0;
+  return JK_OK;
+}
+
+int jk_kinematics(const jk_model *m, jk_data *d, const double *q) {
+  int rc = jk_joint_kinematics(m, d, q);
+  if (rc) return rc;
+  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  memcpy(d->xrot, I3, sizeof I3);
+  memset(d->xpos, 0, 3 * sizeof(double));
+  for (int i = 1; i < m->nbody; i++) {
+    /* world pose: x_world = R_p (E^T x + r) + p_p */
+    int p = m->body_parent[i];
+    const double *E = d->Xrot + 9 * i, *Rp = d->xrot + 9 * p;
+    double *R = d->xrot + 9 * i, t[3];
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++)
+        R[3 * a + b] = Rp[3 * a] * E[3 * b] + Rp[3 * a + 1] * E[3 * b + 1] + Rp[3 * a + 2] * E[3 * b + 2];
+    jk3_mul(t, Rp, d->Xpos + 3 * i);
+    for (int a = 0; a < 3; a++) d->xpos[3 * i + a] = d->xpos[3 * p + a] + t[a];
+  }
   return JK_OK;
 }
 

@@ -376,6 +376,7 @@ static char *model_layout(arena *a, jk_model *m, size_t names_len) {
   m->body_pos = carve(a, nb * 3 * sizeof(double));
   m->body_rot = carve(a, nb * 9 * sizeof(double));
   m->body_axis = carve(a, nb * 3 * sizeof(double));
+  m->body_axis_code = carve(a, nb * sizeof(int));
   m->body_plane = carve(a, nb * 6 * sizeof(double));
   m->body_mass = carve(a, nb * sizeof(double));
   m->body_mcom = carve(a, nb * 3 * sizeof(double));
@@ -488,6 +489,8 @@ jk_model *jk_builder_finish(jk_builder *b) {
       memcpy(m->body_rot + 9 * body, R, sizeof R);
       memcpy(m->body_pos + 3 * body, p, sizeof p);
       memcpy(m->body_axis + 3 * body, def->axis, sizeof def->axis);
+      for (int k = 0; k < 3; k++)
+        if (fabs(def->axis[k]) == 1) m->body_axis_code[body] = def->axis[k] > 0 ? k + 1 : -(k + 1);
       if (def->joint_type == JK_JOINT_PLANAR) plane_axes(m->body_plane + 6 * body, def->axis);
       m->body_jntname[body] = pool + r->jname_off;
       /* the nearest ancestor coordinate for the sparse factorisation */

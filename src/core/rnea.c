@@ -80,7 +80,7 @@ static int rnea_checked(const jk_model *m, jk_data *d, const double *q, const do
                         const double *qdd, const double *fext, int use_gravity, double *tau) {
   if (!m || !d) return JK_E_ARG;
   if (!tau) return jk_fail(d, JK_E_ARG, "output array is NULL");
-  int rc = jk_kinematics(m, d, q);
+  int rc = jk_joint_kinematics(m, d, q);
   if (!rc) rc = check_inputs(m, d, qd, qdd, fext);
   if (rc) return rc;
   rnea_pass(m, d, qd, qdd, fext, use_gravity, tau);
