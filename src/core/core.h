@@ -81,6 +81,24 @@ static inline void jkXinv_motion(double res[6], const double E[9], const double 
   res[0] = w[0]; res[1] = w[1]; res[2] = w[2];
   res[3] = v[0] + rw[0]; res[4] = v[1] + rw[1]; res[5] = v[2] + rw[2];
 }
+/* motion vector from body coords to world coords, body pose R, p */
+static inline void jk_motion_to_world(double res[6], const double R[9], const double p[3],
+                                      const double mv[6]) {
+  double pw[3];
+  jk3_mul(res, R, mv);
+  jk3_mul(res + 3, R, mv + 3);
+  jk3_cross(pw, p, res);
+  res[3] += pw[0]; res[4] += pw[1]; res[5] += pw[2];
+}
+/* force vector from body coords to world coords (about the world origin) */
+static inline void jk_force_to_world(double res[6], const double R[9], const double p[3],
+                                     const double f[6]) {
+  double pf[3];
+  jk3_mul(res, R, f);
+  jk3_mul(res + 3, R, f + 3);
+  jk3_cross(pf, p, res + 3);
+  res[0] += pf[0]; res[1] += pf[1]; res[2] += pf[2];
+}
 /* res = a x_m b (motion cross product, crm(a) b) */
 static inline void jk_cross_motion(double res[6], const double a[6], const double b[6]) {
   double w[3], v1[3], v2[3];
@@ -142,7 +160,7 @@ int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
 void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i, double cJ[6]);
 
 /* scratch regions, disjoint so that algorithms may call one another */
-double *jk_scratch_aba(const jk_model *m, jk_data *d);      /* 78 nbody + 7 nv */
+double *jk_scratch_aba(const jk_model *m, jk_data *d);      /* 78 nbody + 13 nv */
 double *jk_scratch_cormat(const jk_model *m, jk_data *d);   /* 24 nv + 16 nbody */
 double *jk_scratch_induced(const jk_model *m, jk_data *d);  /* 3 nv */
 double *jk_scratch_rk4(const jk_model *m, jk_data *d);      /* 10 nv + 2 nq */

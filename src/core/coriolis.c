@@ -8,15 +8,6 @@
 #include "core.h"
 #include "jk/dynamics.h"
 
-/* motion vector from body coords (pose R, p in world) to world coords */
-static void to_world(double res[6], const double R[9], const double p[3], const double mv[6]) {
-  double pw[3];
-  jk3_mul(res, R, mv);
-  jk3_mul(res + 3, R, mv + 3);
-  jk3_cross(pw, p, res);
-  for (int k = 0; k < 3; k++) res[3 + k] += pw[k];
-}
-
 int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const double *qd,
                        double *Cm) {
   if (!m || !d) return JK_E_ARG;
@@ -40,7 +31,7 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const dou
     double *V = Vw + 6 * i, cJw[6];
     memcpy(V, Vw + 6 * m->body_parent[i], 6 * sizeof(double));
     for (int k = 0; k < nd; k++) {
-      to_world(Sw + 6 * (adr + k), R, p, d->S + 6 * (adr + k));
+      jk_motion_to_world(Sw + 6 * (adr + k), R, p, d->S + 6 * (adr + k));
       for (int e = 0; e < 6; e++) V[e] += Sw[6 * (adr + k) + e] * qd[adr + k];
     }
     for (int k = 0; k < nd; k++) jk_cross_motion(Sdw + 6 * (adr + k), V, Sw + 6 * (adr + k));
@@ -51,7 +42,7 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const dou
         double c[3], w[3] = {a[0] * qd[adr + 2], a[1] * qd[adr + 2], a[2] * qd[adr + 2]};
         jk3_cross(c, w, d->S + 6 * (adr + k) + 3);
         double sd[6] = {0, 0, 0, -c[0], -c[1], -c[2]};
-        to_world(cJw, R, p, sd);
+        jk_motion_to_world(cJw, R, p, sd);
         for (int e = 0; e < 6; e++) Sdw[6 * (adr + k) + e] += cJw[e];
       }
     }

@@ -57,7 +57,8 @@ void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i,
 
 /* E = (Rt Rot(e_k, angle))^T: the rotation only mixes two columns of Rt */
 static void revolute_axis_aligned(double E[9], const double Rt[9], int code, double angle) {
-  int k = (code > 0 ? code : -code) - 1, i1 = (k + 1) % 3, i2 = (k + 2) % 3;
+  static const int next[5] = {1, 2, 0, 1, 2};
+  int k = (code > 0 ? code : -code) - 1, i1 = next[k], i2 = next[k + 1];
   double s = sin(angle), c = cos(angle);
   if (code < 0) s = -s;
   for (int e = 0; e < 3; e++) {

@@ -78,15 +78,16 @@ static void sym_full(double F[9], const double I[6]) {
   F[5] = F[7] = I[5];
 }
 
+/* out = R I R^T, symmetric: only the six distinct entries of R (I R^T) */
 static void sym_rotate(double out[6], const double R[9], const double I[6]) {
-  double F[9], RF[9], G[9], Rt[9];
+  double F[9], RF[9];
   sym_full(F, I);
   jk33_mul(RF, R, F);
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++) Rt[3 * i + j] = R[3 * j + i];
-  jk33_mul(G, RF, Rt);
-  out[0] = G[0]; out[1] = G[4]; out[2] = G[8];
-  out[3] = G[1]; out[4] = G[2]; out[5] = G[5];
+  static const int row[6] = {0, 1, 2, 0, 0, 1}, col[6] = {0, 1, 2, 1, 2, 2};
+  for (int k = 0; k < 6; k++) {
+    const double *a = RF + 3 * row[k], *b = R + 3 * col[k];
+    out[k] = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  }
 }
 
 void jk_inertia_to_parent(double h_out[3], double I_out[6], double m, const double h[3],
@@ -109,19 +110,14 @@ void jk_inertia_to_parent(double h_out[3], double I_out[6], double m, const doub
 }
 
 void jk_inertia_dense(double res[36], double m, const double h[3], const double I[6]) {
-  double F[9];
-  sym_full(F, I);
-  memset(res, 0, 36 * sizeof(double));
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++) res[6 * i + j] = F[3 * i + j];
-  /* upper right = hx, lower left = hx^T */
-  double hx[9] = {0, -h[2], h[1], h[2], 0, -h[0], -h[1], h[0], 0};
-  for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++) {
-      res[6 * i + 3 + j] = hx[3 * i + j];
-      res[6 * (3 + i) + j] = hx[3 * j + i];
-    }
-  res[21] = res[28] = res[35] = m;
+  /* [I  hx; hx^T  m 1] */
+  const double r[36] = {I[0],  I[3],  I[4],  0,     -h[2], h[1],
+                        I[3],  I[1],  I[5],  h[2],  0,     -h[0],
+                        I[4],  I[5],  I[2],  -h[1], h[0],  0,
+                        0,     h[2],  -h[1], m,     0,     0,
+                        -h[2], 0,     h[0],  0,     m,     0,
+                        h[1],  -h[0], 0,     0,     0,     m};
+  memcpy(res, r, sizeof r);
 }
 
 /* eigenvalues of a symmetric 3x3 (cyclic Jacobi; setup-time only) */
@@ -611,7 +607,7 @@ int jk_check_q(const jk_model *m, jk_data *d, const double *q) {
 
 static size_t scratch_size(const jk_model *m) {
   size_t nb = (size_t)m->nbody, nv = (size_t)m->nv, nq = (size_t)m->nq;
-  return (78 * nb + 7 * nv) + (24 * nv + 16 * nb) + 3 * nv + (10 * nv + 2 * nq);
+  return (78 * nb + 13 * nv) + (24 * nv + 16 * nb) + 3 * nv + (10 * nv + 2 * nq);
 }
 
 double *jk_scratch_aba(const jk_model *m, jk_data *d) {
@@ -619,7 +615,7 @@ double *jk_scratch_aba(const jk_model *m, jk_data *d) {
   return d->scratch;
 }
 double *jk_scratch_cormat(const jk_model *m, jk_data *d) {
-  return d->scratch + 78 * m->nbody + 7 * m->nv;
+  return d->scratch + 78 * m->nbody + 13 * m->nv;
 }
 double *jk_scratch_induced(const jk_model *m, jk_data *d) {
   return jk_scratch_cormat(m, d) + 24 * m->nv + 16 * m->nbody;

@@ -28,28 +28,46 @@ static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const dou
     a[4] = -m->gravity[1];
     a[5] = -m->gravity[2];
   }
-  /* forward: velocities, accelerations and the net force of each body */
+  /* forward: velocities, accelerations and the net force of each body,
+   * computed in locals (no aliasing with the arrays) and stored once */
   for (int i = 1; i < m->nbody; i++) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
     const double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i, *S = d->S + 6 * adr;
-    double *vi = v + 6 * i, *ai = a + 6 * i, *fi = f + 6 * i;
-    double vJ[6] = {0}, Iv[6], c[6];
+    double vi[6], ai[6], fi[6], Iv[6], c[6];
     jkX_motion(vi, E, r, v + 6 * p);
     jkX_motion(ai, E, r, a + 6 * p);
-    for (int k = 0; k < nd; k++) {
-      double qdk = qd ? qd[adr + k] : 0, qddk = qdd ? qdd[adr + k] : 0;
+    if (nd == 1) {
+      /* revolute S = [axis; 0] or prismatic S = [0; axis]: v x (S qd) has
+       * one cross product per non-zero half */
+      double qdk = qd ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0;
       for (int e = 0; e < 6; e++) {
-        vJ[e] += S[6 * k + e] * qdk;
-        ai[e] += S[6 * k + e] * qddk;
+        vi[e] += S[e] * qdk;
+        ai[e] += S[e] * qddk;
       }
-    }
-    if (qd) {
+      if (qdk != 0) {
+        double t[3];
+        if (m->body_jnttype[i] == JK_JOINT_REVOLUTE) {
+          jk3_cross(t, vi, S);
+          jk3_cross(c, vi + 3, S);
+          for (int e = 0; e < 3; e++) { ai[e] += t[e] * qdk; ai[3 + e] += c[e] * qdk; }
+        } else {
+          jk3_cross(t, vi, S + 3);
+          for (int e = 0; e < 3; e++) ai[3 + e] += t[e] * qdk;
+        }
+      }
+    } else {
+      double vJ[6] = {0};
+      for (int k = 0; k < nd; k++) {
+        double qdk = qd ? qd[adr + k] : 0, qddk = qdd ? qdd[adr + k] : 0;
+        for (int e = 0; e < 6; e++) {
+          vJ[e] += S[6 * k + e] * qdk;
+          ai[e] += S[6 * k + e] * qddk;
+        }
+      }
       for (int e = 0; e < 6; e++) vi[e] += vJ[e];
-      jk_joint_cJ(m, d, i, qd + adr, d->cJ + 6 * i);
+      jk_joint_cJ(m, d, i, qd ? qd + adr : NULL, d->cJ + 6 * i);
       jk_cross_motion(c, vi, vJ);
       for (int e = 0; e < 6; e++) ai[e] += c[e] + d->cJ[6 * i + e];
-    } else {
-      memset(d->cJ + 6 * i, 0, 6 * sizeof(double));
     }
     double mass = m->body_mass[i];
     const double *h = m->body_mcom + 3 * i, *I = m->body_inertia + 6 * i;
@@ -61,6 +79,9 @@ static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const dou
     }
     if (fext)
       for (int e = 0; e < 6; e++) fi[e] -= fext[6 * i + e];
+    memcpy(v + 6 * i, vi, sizeof vi);
+    memcpy(a + 6 * i, ai, sizeof ai);
+    memcpy(f + 6 * i, fi, sizeof fi);
   }
   /* backward: efforts, and each body's force passed on to its parent */
   memset(f, 0, 6 * sizeof(double));
@@ -68,6 +89,8 @@ static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const dou
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
     const double *fi = f + 6 * i, *S = d->S + 6 * adr;
     for (int k = 0; k < nd; k++) tau[adr + k] = jk6_dot(S + 6 * k, fi);
+    if (nd == 1) d->cJ[6 * i] = d->cJ[6 * i + 1] = d->cJ[6 * i + 2] = d->cJ[6 * i + 3] =
+                     d->cJ[6 * i + 4] = d->cJ[6 * i + 5] = 0;
     if (p > 0) {
       double fp[6];
       jkXT_force(fp, d->Xrot + 9 * i, d->Xpos + 3 * i, fi);
