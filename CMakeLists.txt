@@ -11,6 +11,9 @@ option(JK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" 
 if(JK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=address,undefined)
+  # Debian's KDL is built without ASan; Eigen must not switch allocators in
+  # our objects, or KDL frees memory it did not allocate
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 find_package(catkin REQUIRED COMPONENTS urdf kdl_parser)
@@ -25,29 +28,56 @@ catkin_package(
 # 1. C core (no ROS)
 add_subdirectory(src/core)
 
+# TEMPORARY while the pieces are written in parallel: a target whose sources
+# are missing is skipped. Removed before the issue closes.
+function(jk_have out)
+  set(ok TRUE)
+  foreach(f ${ARGN})
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
+      set(ok FALSE)
+    endif()
+  endforeach()
+  set(${out} ${ok} PARENT_SCOPE)
+endfunction()
+
 # 2. adapter: urdfdom -> jk_model (C++, no ROS topics)
+jk_have(have_adapter src/adapter/urdf_model.cpp)
+if(have_adapter)
 add_library(jk_adapter STATIC src/adapter/urdf_model.cpp)
 target_include_directories(jk_adapter PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(jk_adapter PUBLIC jk_core ${catkin_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_options(jk_adapter PRIVATE -Wall -Wextra -Wpedantic)
+else()
+add_library(jk_adapter INTERFACE)
+target_link_libraries(jk_adapter INTERFACE jk_core)
+endif()
 
 # 4. tools
+jk_have(have_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp)
+if(have_analyze)
 add_executable(jk_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp)
 target_link_libraries(jk_analyze jk_adapter)
 target_compile_options(jk_analyze PRIVATE -Wall -Wextra -Wpedantic)
+endif()
 
+jk_have(have_bench src/tools/jk_bench.cpp src/tools/kdl_model.cpp)
+if(have_bench)
 add_executable(jk_bench src/tools/jk_bench.cpp src/tools/kdl_model.cpp)
 target_include_directories(jk_bench PRIVATE src/tools ${orocos_kdl_INCLUDE_DIRS})
 target_link_libraries(jk_bench jk_adapter ${orocos_kdl_LIBRARIES} ${catkin_LIBRARIES})
 target_compile_options(jk_bench PRIVATE -Wall -Wextra)
 target_compile_definitions(jk_bench PRIVATE JK_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/urdf")
+endif()
 
 # tests: plain GoogleTest under ctest (catkin's run_tests exits 0 on failure)
 if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
-  set(JK_TEST_DATA "${CMAKE_CURRENT_SOURCE_DIR}")
   function(jk_test name)
+    jk_have(ok test/${name}.cpp ${ARGN})
+    if(NOT ok)
+      return()
+    endif()
     add_executable(${name} test/${name}.cpp ${ARGN})
     target_link_libraries(${name} jk_adapter GTest::gtest GTest::gtest_main pthread)
     target_include_directories(${name} PRIVATE test src/tools ${orocos_kdl_INCLUDE_DIRS})
@@ -63,13 +93,20 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   jk_test(test_filter)
   jk_test(test_urdf_model)
   jk_test(test_kdl src/tools/kdl_model.cpp)
-  target_link_libraries(test_kdl ${orocos_kdl_LIBRARIES})
-  add_test(NAME test_jk_analyze
-    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze.py
-            $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR})
+  if(TARGET test_kdl)
+    target_link_libraries(test_kdl ${orocos_kdl_LIBRARIES})
+  endif()
+  if(have_analyze AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze.py)
+    add_test(NAME test_jk_analyze
+      COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze.py
+              $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
 endif()
 
-install(TARGETS jk_analyze jk_bench
-  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+foreach(t jk_analyze jk_bench)
+  if(TARGET ${t})
+    install(TARGETS ${t} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  endif()
+endforeach()
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY urdf launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
