@@ -10,17 +10,9 @@ endif()
 
 option(JK_WERROR "Treat warnings as errors in the C core" OFF)
 
-set(jk_core_sources model.c kinematics.c rnea.c crba.c aba.c coriolis.c induced.c energy.c
+add_library(jk_core STATIC
+  model.c kinematics.c rnea.c crba.c aba.c coriolis.c induced.c energy.c
   integrate.c filter.c)
-# TEMPORARY while written in parallel: only the sources that exist.
-list(FILTER jk_core_sources INCLUDE REGEX ".")
-set(jk_core_existing)
-foreach(f ${jk_core_sources})
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${f})
-    list(APPEND jk_core_existing ${f})
-  endif()
-endforeach()
-add_library(jk_core STATIC ${jk_core_existing})
 target_include_directories(jk_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../../include)
 set_target_properties(jk_core PROPERTIES
   C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF

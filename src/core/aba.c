@@ -54,11 +54,7 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
   int rc = jk_kinematics(m, d, q);
   if (!rc && qd) rc = jk_check_finite(d, "qd", qd, m->nv);
   if (!rc && tau) rc = jk_check_finite(d, "tau", tau, m->nv);
-  if (!rc && fext)
-    for (int i = 1; i < m->nbody && !rc; i++)
-      if (!jk_vec_finite(fext + 6 * i, 6))
-        rc = jk_fail(d, JK_E_NONFINITE, "fext of body %d (joint '%s') is not finite", i,
-                     m->body_jntname[i]);
+  if (!rc && fext) rc = jk_check_fext(m, d, fext);
   if (rc) return rc;
 
   int nb = m->nbody, nv = m->nv;

@@ -149,7 +149,9 @@ int jk_fail(jk_data *d, int code, const char *fmt, ...)
     ;
 /* checks that n values are finite; names the argument and index on failure */
 int jk_check_finite(jk_data *d, const char *what, const double *x, int n);
-/* validates q (finite, quaternions non-zero) */
+/* checks rows 1.. of an (nbody x 6) external force array; names the body */
+int jk_check_fext(const jk_model *m, jk_data *d, const double *fext);
+/* validates q (finite, quaternions of unit norm) */
 int jk_check_q(const jk_model *m, jk_data *d, const double *q);
 
 /* jk_kinematics without the world poses (d->Xrot, Xpos, S only) */
@@ -165,11 +167,11 @@ double *jk_scratch_cormat(const jk_model *m, jk_data *d);   /* 24 nv + 16 nbody 
 double *jk_scratch_induced(const jk_model *m, jk_data *d);  /* 3 nv */
 double *jk_scratch_rk4(const jk_model *m, jk_data *d);      /* 10 nv + 2 nq */
 
-/* joint of body i is multi-dof: its S columns depend on q */
+/* x * 0 is 0 for finite x and NaN for NaN or Inf: one branch for the array */
 static inline int jk_vec_finite(const double *x, int n) {
-  for (int i = 0; i < n; i++)
-    if (!isfinite(x[i])) return 0;
-  return 1;
+  double s = 0;
+  for (int i = 0; i < n; i++) s += x[i] * 0.0;
+  return s == 0;
 }
 
 #endif

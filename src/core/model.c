@@ -160,6 +160,7 @@ int jk_fail(jk_data *d, int code, const char *fmt, ...) {
 }
 
 int jk_check_finite(jk_data *d, const char *what, const double *x, int n) {
+  if (jk_vec_finite(x, n)) return JK_OK;
   for (int i = 0; i < n; i++)
     if (!isfinite(x[i]))
       return jk_fail(d, JK_E_NONFINITE, "%s[%d] is not finite (%g)", what, i, x[i]);
@@ -586,6 +587,15 @@ void jk_model_neutral(const jk_model *m, double *q) {
   memset(q, 0, (size_t)m->nq * sizeof(double));
   for (int i = 1; i < m->nbody; i++)
     if (m->body_jnttype[i] == JK_JOINT_FLOATING) q[m->body_qadr[i] + 6] = 1;
+}
+
+int jk_check_fext(const jk_model *m, jk_data *d, const double *fext) {
+  if (jk_vec_finite(fext + 6, 6 * (m->nbody - 1))) return JK_OK;
+  for (int i = 1; i < m->nbody; i++)
+    if (!jk_vec_finite(fext + 6 * i, 6))
+      return jk_fail(d, JK_E_NONFINITE, "fext of body %d (joint '%s') is not finite", i,
+                     m->body_jntname[i]);
+  return JK_OK;
 }
 
 int jk_check_q(const jk_model *m, jk_data *d, const double *q) {

@@ -8,12 +8,7 @@ static int check_inputs(const jk_model *m, jk_data *d, const double *qd, const d
   int rc = JK_OK;
   if (qd) rc = jk_check_finite(d, "qd", qd, m->nv);
   if (!rc && qdd) rc = jk_check_finite(d, "qdd", qdd, m->nv);
-  if (!rc && fext) {
-    for (int i = 1; i < m->nbody && !rc; i++)
-      if (!jk_vec_finite(fext + 6 * i, 6))
-        rc = jk_fail(d, JK_E_NONFINITE, "fext of body %d (joint '%s') is not finite", i,
-                     m->body_jntname[i]);
-  }
+  if (!rc && fext) rc = jk_check_fext(m, d, fext);
   return rc;
 }
 

@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Installs the Debian bookworm packages joint_kinetics needs to build, test
+# and run its demo. Idempotent: installs only what is missing, runs
+# apt-get update only when something is.
+set -euo pipefail
+packages=(
+  build-essential cmake catkin python3-catkin-pkg rosbash
+  liburdf-dev liburdfdom-dev libkdl-parser-dev liborocos-kdl-dev
+  libgtest-dev python3-numpy python3-matplotlib
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]})); then
+  echo "deps: installing ${missing[*]}" >&2
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" apt-get update -q
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi

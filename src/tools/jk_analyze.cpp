@@ -1,0 +1,548 @@
+// jk_analyze: offline inverse dynamics of a recorded trial from CSV files.
+// The contract (columns, filtering, errors) is DESIGN.md "jk_analyze CSV
+// contract"; --help states it for users.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "csv.h"
+#include "jk/dynamics.h"
+#include "jk/filter.h"
+#include "joint_kinetics/urdf_model.h"
+
+namespace {
+
+// Winter's typical cutoff for gait kinematics (Winter 2009, sec. 3.4.4).
+constexpr double kDefaultCutoffHz = 6.0;
+// Second order run forward and backward: the 4th-order zero-lag filter of
+// the biomechanics literature.
+constexpr int kFilterOrder = 2;
+// Largest relative deviation of a time step from the median step that still
+// counts as uniform sampling.
+constexpr double kUniformTolerance = 0.01;
+// State times this close (in wrench sample steps) beyond the wrench time
+// range count as inside: rounding of times printed to CSV, not extrapolation.
+constexpr double kRangeSlack = 1e-6;
+
+const char kHelp[] =
+    "usage: jk_analyze --urdf MODEL.urdf --states STATES.csv [--wrenches WRENCHES.csv]\n"
+    "                  [--gravity GX,GY,GZ] [--cutoff HZ | --no-filter] [--out OUT.csv]\n"
+    "\n"
+    "Inverse dynamics of a recorded trial: joint efforts and powers per sample.\n"
+    "\n"
+    "MODEL.urdf   the model; its root link is fixed to the world (world frame =\n"
+    "             root link frame). Only 1-dof joints (revolute, continuous,\n"
+    "             prismatic) are supported for now: planar and floating joints are\n"
+    "             rejected. Fixed joints are welded (no column).\n"
+    "STATES.csv   header row, then one row per sample, columns in any order:\n"
+    "             time (s, strictly increasing); q:<joint> for every moving joint\n"
+    "             (rad or m); optional qd:<joint> and qdd:<joint>. Given qd/qdd are\n"
+    "             used as they are; missing ones are differentiated from the\n"
+    "             (filtered) positions (second-order differences, any spacing).\n"
+    "WRENCHES.csv optional; time (s, its own sampling), then per loaded link\n"
+    "             fx:<link> fy:<link> fz:<link> (N, required), px: py: pz: (point of\n"
+    "             application, m; default the link frame origin at that sample) and\n"
+    "             mx: my: mz: (free moment, N m; each defaults to 0). World frame;\n"
+    "             force and moment act ON the link. Values are interpolated\n"
+    "             linearly at the state times; a state time outside the wrench\n"
+    "             time range is an error (no extrapolation).\n"
+    "--gravity    world-frame gravity in m/s^2 (default 0,0,-9.81).\n"
+    "--cutoff HZ  zero-lag Butterworth low-pass: a 2nd-order filter run forward and\n"
+    "             backward, designed so the combined response is -3 dB at HZ\n"
+    "             (Winter's correction). Default 6 Hz, Winter's typical value for\n"
+    "             gait. Applied alike to the positions and to the wrenches (matched\n"
+    "             filtering), each at its own sampling rate; a wrench is filtered as\n"
+    "             its force and its moment about the world origin, so a centre of\n"
+    "             pressure is never filtered directly. Needs uniform sampling: time\n"
+    "             steps within 1% of the median step.\n"
+    "--no-filter  no filtering (then time steps may vary).\n"
+    "--out        output file, written only when complete (default stdout).\n"
+    "\n"
+    "Output CSV: time, tau:<joint> (N m or N; the effort the parent applies to the\n"
+    "child about/along the URDF axis), power:<joint> (W, tau*qd, positive =\n"
+    "generation), then the q:, qd:, qdd: used; 17 significant digits.\n"
+    "\n"
+    "Exit status: 0 success, 1 bad data or model (one line on stderr naming file,\n"
+    "line and column), 2 bad command line.\n";
+
+// A command-line problem: exit status 2.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct Options {
+  std::string urdf, states, wrenches, out;
+  bool have_gravity = false;
+  double gravity[3] = {0, 0, 0};
+  bool have_cutoff = false;
+  double cutoff_hz = kDefaultCutoffHz;
+  bool filter = true;
+};
+
+// A number for messages: short, but never rounded to a misleading value.
+std::string num(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", x);
+  return buf;
+}
+
+// Comma-separated finite numbers, exactly `count` of them.
+std::vector<double> parse_numbers(const std::string &opt, const std::string &text,
+                                  std::size_t count) {
+  std::vector<double> v;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t comma = text.find(',', begin);
+    const std::string cell = text.substr(begin, comma - begin);
+    char *end = nullptr;
+    const double x = std::strtod(cell.c_str(), &end);
+    if (cell.empty() || *end != '\0' || !std::isfinite(x))
+      throw UsageError(opt + ": \"" + cell + "\" is not a finite number");
+    v.push_back(x);
+    if (comma == std::string::npos) break;
+    begin = comma + 1;
+  }
+  if (v.size() != count)
+    throw UsageError(opt + " takes " + std::to_string(count) + " comma-separated numbers, got " +
+                     std::to_string(v.size()));
+  return v;
+}
+
+// Returns false when --help was asked for.
+bool parse_args(int argc, char **argv, Options *o) {
+  const std::vector<std::string> valued{"--urdf",    "--states", "--wrenches",
+                                        "--gravity", "--cutoff", "--out"};
+  std::vector<std::string> seen;
+  for (int i = 1; i < argc; i++) {
+    std::string arg = argv[i], value;
+    if (arg == "--help" || arg == "-h") return false;
+    if (arg.compare(0, 2, "--") != 0) throw UsageError("unexpected argument \"" + arg + "\"");
+    const std::size_t eq = arg.find('=');
+    const bool inline_value = eq != std::string::npos;
+    if (inline_value) {
+      value = arg.substr(eq + 1);
+      arg.resize(eq);
+    }
+    const bool takes_value = std::find(valued.begin(), valued.end(), arg) != valued.end();
+    if (!takes_value && arg != "--no-filter") throw UsageError("unknown option " + arg);
+    if (std::find(seen.begin(), seen.end(), arg) != seen.end())
+      throw UsageError("option " + arg + " given twice");
+    seen.push_back(arg);
+    if (arg == "--no-filter") {
+      if (inline_value) throw UsageError("--no-filter takes no value");
+      o->filter = false;
+      continue;
+    }
+    if (!inline_value) {
+      if (i + 1 >= argc || std::string(argv[i + 1]).compare(0, 2, "--") == 0)
+        throw UsageError("option " + arg + " needs a value");
+      value = argv[++i];
+    }
+    if (value.empty()) throw UsageError("option " + arg + " needs a non-empty value");
+    if (arg == "--urdf") o->urdf = value;
+    else if (arg == "--states") o->states = value;
+    else if (arg == "--wrenches") o->wrenches = value;
+    else if (arg == "--out") o->out = value;
+    else if (arg == "--gravity") {
+      const std::vector<double> g = parse_numbers(arg, value, 3);
+      std::copy(g.begin(), g.end(), o->gravity);
+      o->have_gravity = true;
+    } else {  // --cutoff
+      o->cutoff_hz = parse_numbers(arg, value, 1)[0];
+      if (!(o->cutoff_hz > 0)) throw UsageError("--cutoff must be > 0 Hz");
+      o->have_cutoff = true;
+    }
+  }
+  if (o->have_cutoff && !o->filter) throw UsageError("--cutoff and --no-filter exclude each other");
+  if (o->urdf.empty()) throw UsageError("--urdf is required");
+  if (o->states.empty()) throw UsageError("--states is required");
+  return true;
+}
+
+// A moving joint of the model, in velocity-coordinate order.
+struct Joint {
+  std::string name;
+  int qadr, dof;
+};
+
+std::vector<Joint> moving_joints(const jk_model &m, const std::string &urdf) {
+  std::vector<Joint> joints;
+  for (int b = 1; b < m.nbody; b++) {
+    if (m.body_nv[b] != 1)
+      throw std::runtime_error(urdf + ": joint '" + m.body_jntname[b] + "' has " +
+                               std::to_string(m.body_nv[b]) +
+                               " coordinates: jk_analyze supports only 1-dof joints "
+                               "(revolute, continuous, prismatic) for now");
+    joints.push_back({m.body_jntname[b], m.body_qadr[b], m.body_dofadr[b]});
+  }
+  if (joints.empty()) throw std::runtime_error(urdf + ": the model has no moving joints");
+  return joints;
+}
+
+// "q:knee" -> ("q", "knee") if the prefix is one of `prefixes`.
+bool split_name(const std::string &name, const std::vector<std::string> &prefixes,
+                std::string *prefix, std::string *rest) {
+  const std::size_t colon = name.find(':');
+  if (colon == std::string::npos) return false;
+  *prefix = name.substr(0, colon);
+  *rest = name.substr(colon + 1);
+  return std::find(prefixes.begin(), prefixes.end(), *prefix) != prefixes.end();
+}
+
+int time_column(const jk::csv::Table &t) {
+  const int c = t.find("time");
+  if (c < 0) throw jk::csv::Error(t.file, 1, 0, "", "missing column \"time\"");
+  return c;
+}
+
+// Median time step, after checking that time increases strictly, that there
+// are at least min_rows rows (needed `for_what`) and, when filtering, that
+// sampling is uniform.
+double check_time(const jk::csv::Table &t, int tc, std::size_t min_rows, const char *for_what,
+                  bool uniform) {
+  const std::vector<double> &time = t.columns[tc];
+  if (t.rows() < min_rows)
+    throw jk::csv::Error(t.file, 0, 0, "",
+                         std::to_string(t.rows()) + " data rows, need at least " +
+                             std::to_string(min_rows) + " " + for_what);
+  std::vector<double> steps;
+  for (std::size_t r = 1; r < time.size(); r++) {
+    if (!(time[r] > time[r - 1]))
+      t.fail_cell(r, tc, "time " + num(time[r]) + " s is not after the previous row's " +
+                             num(time[r - 1]) + " s (time must increase strictly)");
+    steps.push_back(time[r] - time[r - 1]);
+  }
+  if (steps.empty()) return 0;
+  std::vector<double> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  if (uniform)
+    for (std::size_t k = 0; k < steps.size(); k++)
+      if (std::fabs(steps[k] - median) > kUniformTolerance * median)
+        t.fail_cell(k + 1, tc,
+                    "time step " + num(steps[k]) + " s differs from the median step " +
+                        num(median) +
+                        " s by more than 1%: filtering needs uniform sampling "
+                        "(resample the data, or use --no-filter)");
+  return median;
+}
+
+// Zero-lag low-pass of every listed column in place, at the file's rate.
+void filter_columns(const jk::csv::Table &t, double step, double cutoff_hz,
+                    std::vector<std::vector<double>> *cols) {
+  const double fs = 1.0 / step;
+  jk_butter f;
+  if (jk_butter_lowpass_zerolag(&f, kFilterOrder, cutoff_hz, fs) != JK_OK)
+    throw jk::csv::Error(t.file, 0, 0, "",
+                         "cutoff " + num(cutoff_hz) + " Hz is not below the Nyquist frequency " +
+                             num(fs / 2) +
+                             " Hz of this file's sampling");
+  std::vector<double> work(JK_FILTFILT_WORK(t.rows()));
+  for (std::vector<double> &x : *cols) {
+    const int rc = jk_filtfilt(&f, x.data(), static_cast<int>(x.size()), x.data(), work.data());
+    if (rc != JK_OK)
+      throw jk::csv::Error(t.file, 0, 0, "", std::string("filtering failed: ") + jk_strerror(rc));
+  }
+}
+
+// Positions, velocities and accelerations used, per joint, per sample.
+struct Kinematics {
+  std::vector<double> time;
+  std::vector<std::vector<double>> q, qd, qdd;  // [joint][sample]
+};
+
+Kinematics read_states(const Options &o, const jk_model &m, const std::vector<Joint> &joints) {
+  const jk::csv::Table t = jk::csv::read(o.states);
+  const int tc = time_column(t);
+  // column of each (order, joint), -1 if absent; order 0 q, 1 qd, 2 qdd
+  const std::vector<std::string> prefixes{"q", "qd", "qdd"};
+  std::vector<std::array<int, 3>> col(joints.size(), {{-1, -1, -1}});
+  for (std::size_t c = 0; c < t.names.size(); c++) {
+    if (static_cast<int>(c) == tc) continue;
+    std::string prefix, joint;
+    if (!split_name(t.names[c], prefixes, &prefix, &joint))
+      t.fail_header(c, "unknown column (expected time, q:<joint>, qd:<joint> or qdd:<joint>)");
+    int dof;
+    try {
+      dof = jk::joint_dof(m, joint);
+    } catch (const jk::UrdfError &e) {
+      t.fail_header(c, std::string(e.what()) + " in " + o.urdf);
+    }
+    const std::size_t order = std::find(prefixes.begin(), prefixes.end(), prefix) - prefixes.begin();
+    for (std::size_t j = 0; j < joints.size(); j++)
+      if (joints[j].dof == dof) col[j][order] = static_cast<int>(c);
+  }
+  bool differentiate = false;
+  for (std::size_t j = 0; j < joints.size(); j++) {
+    if (col[j][0] < 0)
+      throw jk::csv::Error(t.file, 1, 0, "",
+                           "missing column \"q:" + joints[j].name +
+                               "\" (every moving joint of the model needs one)");
+    differentiate = differentiate || col[j][1] < 0 || col[j][2] < 0;
+  }
+  const double step =
+      check_time(t, tc, differentiate ? 3 : 1, "to differentiate the positions", o.filter);
+
+  Kinematics k;
+  k.time = t.columns[tc];
+  for (std::size_t j = 0; j < joints.size(); j++) k.q.push_back(t.columns[col[j][0]]);
+  if (o.filter && t.rows() >= 2) filter_columns(t, step, o.cutoff_hz, &k.q);
+  // differentiate against time since the start (see jk_diff on precision)
+  std::vector<double> t0(k.time);
+  for (double &x : t0) x -= k.time[0];
+  // a given column as it is, else the derivative of the position used
+  using Diff = int (*)(const double *, const double *, int, double *);
+  const auto derivative = [&](std::size_t j, int column, Diff diff) {
+    if (column >= 0) return t.columns[column];
+    std::vector<double> dx(t.rows());
+    const int rc = diff(t0.data(), k.q[j].data(), static_cast<int>(t.rows()), dx.data());
+    if (rc != JK_OK)
+      throw jk::csv::Error(t.file, 0, 0, "",
+                           "differentiating q:" + joints[j].name + " failed: " + jk_strerror(rc));
+    return dx;
+  };
+  for (std::size_t j = 0; j < joints.size(); j++) {
+    k.qd.push_back(derivative(j, col[j][1], jk_diff));
+    k.qdd.push_back(derivative(j, col[j][2], jk_diff2));
+  }
+  return k;
+}
+
+// The wrenches on one link, interpolated at the state times: force and
+// moment, world frame. With a point of application the moment is about the
+// world origin; without one it is the free moment, applied at the link origin.
+struct LinkLoad {
+  int link;
+  bool about_origin;
+  std::vector<std::array<double, 6>> fm;  // [sample] fx fy fz mx my mz
+};
+
+std::vector<LinkLoad> read_wrenches(const Options &o, const jk_model &m, const Kinematics &k) {
+  const jk::csv::Table t = jk::csv::read(o.wrenches);
+  const int tc = time_column(t);
+  // slot order: fx fy fz px py pz mx my mz
+  const std::vector<std::string> prefixes{"fx", "fy", "fz", "px", "py", "pz", "mx", "my", "mz"};
+  std::vector<int> links;
+  std::vector<std::array<int, 9>> col;
+  for (std::size_t c = 0; c < t.names.size(); c++) {
+    if (static_cast<int>(c) == tc) continue;
+    std::string prefix, name;
+    if (!split_name(t.names[c], prefixes, &prefix, &name))
+      t.fail_header(c, "unknown column (expected time, or fx: fy: fz: px: py: pz: mx: my: mz: "
+                       "followed by a link name)");
+    int link;
+    try {
+      link = jk::link_index(m, name);
+    } catch (const jk::UrdfError &e) {
+      t.fail_header(c, std::string(e.what()) + " in " + o.urdf);
+    }
+    if (m.link_body[link] == 0)
+      t.fail_header(c, "link '" + name +
+                           "' is fixed to the world (the model's root): a wrench on it "
+                           "loads no joint");
+    std::size_t l = std::find(links.begin(), links.end(), link) - links.begin();
+    if (l == links.size()) {
+      links.push_back(link);
+      col.emplace_back();
+      col.back().fill(-1);
+    }
+    col[l][std::find(prefixes.begin(), prefixes.end(), prefix) - prefixes.begin()] =
+        static_cast<int>(c);
+  }
+  for (std::size_t l = 0; l < links.size(); l++) {
+    const std::string name = m.link_name[links[l]];
+    const bool any_point = col[l][3] >= 0 || col[l][4] >= 0 || col[l][5] >= 0;
+    for (int s = 0; s < 6; s++)
+      if (col[l][s] < 0 && (s < 3 || any_point))
+        throw jk::csv::Error(t.file, 1, 0, "",
+                             "missing column \"" + prefixes[s] + ":" + name + "\" (" +
+                                 (s < 3 ? "fx, fy, fz are required for every loaded link"
+                                        : "a point of application needs px, py and pz") +
+                                 ")");
+  }
+  const double step = check_time(t, tc, 2, "to interpolate", o.filter);
+
+  // channels per link: force, and moment about the origin or free moment
+  const std::size_t nw = t.rows();
+  std::vector<std::vector<double>> ch(6 * links.size(), std::vector<double>(nw, 0.0));
+  for (std::size_t l = 0; l < links.size(); l++) {
+    const std::array<int, 9> &c = col[l];
+    for (std::size_t r = 0; r < nw; r++) {
+      const double F[3] = {t.columns[c[0]][r], t.columns[c[1]][r], t.columns[c[2]][r]};
+      double M[3];
+      for (int a = 0; a < 3; a++) M[a] = c[6 + a] >= 0 ? t.columns[c[6 + a]][r] : 0.0;
+      if (c[3] >= 0) {
+        const double p[3] = {t.columns[c[3]][r], t.columns[c[4]][r], t.columns[c[5]][r]};
+        M[0] += p[1] * F[2] - p[2] * F[1];
+        M[1] += p[2] * F[0] - p[0] * F[2];
+        M[2] += p[0] * F[1] - p[1] * F[0];
+      }
+      for (int a = 0; a < 3; a++) {
+        ch[6 * l + a][r] = F[a];
+        ch[6 * l + 3 + a][r] = M[a];
+      }
+    }
+  }
+  if (o.filter) filter_columns(t, step, o.cutoff_hz, &ch);
+
+  // linear interpolation at the state times (both increasing: one sweep)
+  const std::vector<double> &tw = t.columns[tc];
+  const double slack = kRangeSlack * step;
+  std::vector<LinkLoad> loads(links.size());
+  for (std::size_t l = 0; l < links.size(); l++) {
+    loads[l].link = links[l];
+    loads[l].about_origin = col[l][3] >= 0;
+    loads[l].fm.resize(k.time.size());
+  }
+  std::size_t seg = 0;
+  for (std::size_t r = 0; r < k.time.size(); r++) {
+    const double ts = k.time[r];
+    if (ts < tw.front() - slack || ts > tw.back() + slack)
+      throw jk::csv::Error(o.states, jk::csv::Table::line(r), 0, "",
+                           "time " + num(ts) + " s is outside the time range [" + num(tw.front()) +
+                               ", " + num(tw.back()) + "] s of " + o.wrenches +
+                               " (wrenches are interpolated, never extrapolated)");
+    while (seg + 2 < nw && tw[seg + 1] < ts) seg++;
+    const double w = std::min(1.0, std::max(0.0, (ts - tw[seg]) / (tw[seg + 1] - tw[seg])));
+    for (std::size_t l = 0; l < links.size(); l++)
+      for (int a = 0; a < 6; a++) {
+        const std::vector<double> &x = ch[6 * l + a];
+        loads[l].fm[r][a] = (1 - w) * x[seg] + w * x[seg + 1];
+      }
+  }
+  return loads;
+}
+
+// Efforts and powers per joint and sample, written as output columns.
+jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joints,
+                                const Kinematics &k, const std::vector<LinkLoad> &loads,
+                                const std::string &states_file) {
+  std::unique_ptr<jk_data, void (*)(jk_data *)> d(jk_data_create(&m), jk_data_destroy);
+  if (!d) throw std::runtime_error("out of memory creating the model data");
+  const std::size_t nj = joints.size(), n = k.time.size();
+  std::vector<double> q(m.nq), qd(m.nv), qdd(m.nv), tau(m.nv), power(m.nv),
+      fext(6 * m.nbody);
+  jk::csv::Table out;
+  out.names.push_back("time");
+  for (const char *prefix : {"tau:", "power:", "q:", "qd:", "qdd:"})
+    for (const Joint &j : joints) out.names.push_back(prefix + j.name);
+  out.columns.assign(out.names.size(), std::vector<double>(n));
+  out.columns[0] = k.time;
+  for (std::size_t r = 0; r < n; r++) {
+    const auto fail = [&](const std::string &why) {
+      throw jk::csv::Error(states_file, jk::csv::Table::line(r), 0, "", why);
+    };
+    for (std::size_t j = 0; j < nj; j++) {
+      q[joints[j].qadr] = k.q[j][r];
+      qd[joints[j].dof] = k.qd[j][r];
+      qdd[joints[j].dof] = k.qdd[j][r];
+    }
+    std::fill(fext.begin(), fext.end(), 0.0);
+    if (!loads.empty() && jk_kinematics(&m, d.get(), q.data()) != JK_OK)
+      fail(std::string("kinematics: ") + d->error);
+    for (const LinkLoad &load : loads) {
+      const int body = m.link_body[load.link];
+      const double *fm = load.fm[r].data();
+      double point[3] = {0, 0, 0}, rot[9], f_body[6];
+      if (!load.about_origin) jk_link_pose(&m, d.get(), load.link, rot, point);
+      const int rc = jk_wrench_world(&m, d.get(), body, fm, point, fm + 3, f_body);
+      if (rc != JK_OK)
+        fail(std::string("wrench on link '") + m.link_name[load.link] + "': " + jk_strerror(rc));
+      for (int a = 0; a < 6; a++) fext[6 * body + a] += f_body[a];
+    }
+    if (jk_rnea(&m, d.get(), q.data(), qd.data(), qdd.data(), fext.data(), tau.data()) != JK_OK)
+      fail(std::string("inverse dynamics: ") + d->error);
+    jk_joint_power(&m, tau.data(), qd.data(), power.data());
+    // finite inputs can still overflow (values near DBL_MAX)
+    for (int i = 0; i < m.nv; i++)
+      if (!std::isfinite(tau[i]) || !std::isfinite(power[i]))
+        fail("effort or power overflows (input values too large)");
+    for (std::size_t j = 0; j < nj; j++) {
+      const int dof = joints[j].dof;
+      const double row[5] = {tau[dof], power[dof], k.q[j][r], k.qd[j][r], k.qdd[j][r]};
+      for (int g = 0; g < 5; g++) out.columns[1 + g * nj + j][r] = row[g];
+    }
+  }
+  return out;
+}
+
+// Writes to stdout, or to a temporary file beside `path` renamed over it
+// once complete, so that a failure never leaves a partial file.
+void write_output(const jk::csv::Table &t, const std::string &path) {
+  if (path.empty()) {
+    if (!jk::csv::write(stdout, t))
+      throw std::runtime_error(std::string("stdout: write error: ") + std::strerror(errno));
+    return;
+  }
+  std::string tmp = path + ".XXXXXX";
+  const int fd = mkstemp(&tmp[0]);
+  if (fd < 0) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+  // mkstemp makes the file 0600; give it the permissions of a new file
+  const mode_t mask = umask(0);
+  umask(mask);
+  std::string why;  // first failure, empty if none
+  std::FILE *f = fchmod(fd, 0666 & ~mask) == 0 ? fdopen(fd, "w") : nullptr;
+  if (!f) {
+    why = std::strerror(errno);
+    close(fd);
+  } else {
+    if (!jk::csv::write(f, t)) why = std::strerror(errno);
+    if (std::fclose(f) != 0 && why.empty()) why = std::strerror(errno);
+  }
+  if (why.empty() && std::rename(tmp.c_str(), path.c_str()) != 0) why = std::strerror(errno);
+  if (!why.empty()) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": write error: " + why);
+  }
+}
+
+void run(const Options &o) {
+  jk::ModelPtr m = jk::model_from_urdf_file(o.urdf);
+  if (o.have_gravity) {
+    const int rc = jk_model_set_gravity(m.get(), o.gravity);
+    if (rc != JK_OK) throw std::runtime_error(std::string("--gravity: ") + jk_strerror(rc));
+  }
+  const std::vector<Joint> joints = moving_joints(*m, o.urdf);
+  const Kinematics k = read_states(o, *m, joints);
+  std::vector<LinkLoad> loads;
+  if (!o.wrenches.empty()) loads = read_wrenches(o, *m, k);
+  write_output(inverse_dynamics(*m, joints, k, loads, o.states), o.out);
+}
+
+// One line, whatever the message holds.
+void report(const char *what) {
+  std::string line = what;
+  std::replace(line.begin(), line.end(), '\n', ' ');
+  std::fprintf(stderr, "jk_analyze: %s\n", line.c_str());
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  Options o;
+  try {
+    if (!parse_args(argc, argv, &o)) {
+      std::fputs(kHelp, stdout);
+      return 0;
+    }
+    run(o);
+    return 0;
+  } catch (const UsageError &e) {
+    report((std::string(e.what()) + " (see jk_analyze --help)").c_str());
+    return 2;
+  } catch (const std::exception &e) {
+    report(e.what());
+    return 1;
+  }
+}
