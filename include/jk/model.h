@@ -179,7 +179,6 @@ typedef struct jk_data {
   double *f;        /* (nbody x 6) joint reaction: spatial force that body's
                        parent applies to body i through joint i, body-i
                        coords, about body i's origin (jk_rnea) */
-  double *cJ;       /* (nbody x 6) joint velocity-product acceleration */
   /* mass matrix (jk_crba) and its factor (jk_factor): M = L^T L */
   double *M;        /* (nv x nv) row-major, full symmetric */
   double *L;        /* (nv x nv) row-major, lower triangle used */

@@ -72,7 +72,7 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
   for (int i = 1; i < nb; i++) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
     const double *R = d->xrot + 9 * i, *o = d->xpos + 3 * i;
-    double *Vi = V + 6 * i, *ci = c + 6 * i, vJ[6] = {0}, Iv[6], h[3], I[6], cJw[6];
+    double *Vi = V + 6 * i, *ci = c + 6 * i, vJ[6] = {0}, Iv[6], h[3], I[6], cJ[6], cJw[6];
     for (int k = 0; k < nd; k++) {
       double *s = Sw + 6 * (adr + k);
       jk_motion_to_world(s, R, o, d->S + 6 * (adr + k));
@@ -83,8 +83,8 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
     /* dS/dt = V x S (+ the body-frame rate of S for planar joints) */
     jk_cross_motion(ci, Vi, vJ);
     if (qd && m->body_jnttype[i] == JK_JOINT_PLANAR) {
-      jk_joint_cJ(m, d, i, qd + adr, d->cJ + 6 * i);
-      jk_motion_to_world(cJw, R, o, d->cJ + 6 * i);
+      jk_joint_cJ(m, d, i, qd + adr, cJ);
+      jk_motion_to_world(cJw, R, o, cJ);
       for (int e = 0; e < 6; e++) ci[e] += cJw[e];
     }
     double mass = m->body_mass[i];
@@ -106,21 +106,29 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
     double *IAi = IA + 36 * i, *pAi = pA + 6 * i, *Ui = U + 6 * adr, *ui = u + adr;
     double *Di = Dinv + 36 * i, *IAp = IA + 36 * p, *pAp = pA + 6 * p;
     if (nd == 1) {
-      /* one dof, unrolled: D is a scalar */
-      for (int e = 0; e < 6; e++) Ui[e] = jk6_dot(IAi + 6 * e, S);
-      double D = jk6_dot(S, Ui);
+      /* one dof, unrolled: D is a scalar; locals so that the compiler need
+       * not reload them after every store into the parent's rows */
+      double Uv[6], ci[6], s[6];
+      memcpy(s, S, sizeof s);
+      memcpy(ci, c + 6 * i, sizeof ci);
+      for (int e = 0; e < 6; e++) Uv[e] = jk6_dot(IAi + 6 * e, s);
+      double D = jk6_dot(s, Uv);
       if (!(D > 0)) return singular(m, d, i);
-      Di[0] = 1 / D;
-      ui[0] = (tau ? tau[adr] : 0) - jk6_dot(S, pAi);
+      double Dinv1 = 1 / D, uk = (tau ? tau[adr] : 0) - jk6_dot(s, pAi);
+      Di[0] = Dinv1;
+      ui[0] = uk;
+      memcpy(Ui, Uv, sizeof Uv);
       if (p == 0) continue;
       /* IA_p += IA - U U^T / D and, with Ia c = IA c - U (U.c) / D,
        * pA_p += pA + IA c + U (u - U.c) / D, in one pass over IA */
-      double k = (ui[0] - jk6_dot(Ui, c + 6 * i)) * Di[0];
+      double k = (uk - jk6_dot(Uv, ci)) * Dinv1, rowc[6], Ia[36];
       for (int e = 0; e < 6; e++) {
-        double Ue = Ui[e] * Di[0];
-        pAp[e] += pAi[e] + jk6_dot(IAi + 6 * e, c + 6 * i) + Ui[e] * k;
-        for (int f = 0; f < 6; f++) IAp[6 * e + f] += IAi[6 * e + f] - Ue * Ui[f];
+        double Ue = Uv[e] * Dinv1;
+        rowc[e] = pAi[e] + jk6_dot(IAi + 6 * e, ci) + Uv[e] * k;
+        for (int f = 0; f < 6; f++) Ia[6 * e + f] = IAi[6 * e + f] - Ue * Uv[f];
       }
+      for (int e = 0; e < 6; e++) pAp[e] += rowc[e];
+      for (int e = 0; e < 36; e++) IAp[e] += Ia[e];
       continue;
     }
     double D[36];

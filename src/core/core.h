@@ -134,12 +134,55 @@ static inline void jk_inertia_mul(double res[6], double m, const double h[3],
   res[4] = m * v[4] + wh[1];
   res[5] = m * v[5] + wh[2];
 }
-/* express a rigid-body inertia given in child coords in parent coords:
- * (m, h, I) -> (m, h', I'), child pose R (child->parent) and p */
-void jk_inertia_to_parent(double h_out[3], double I_out[6], double m, const double h[3],
-                          const double I[6], const double R[9], const double p[3]);
-/* 6x6 dense spatial inertia (row-major) of (m, h, I) */
-void jk_inertia_dense(double res[36], double m, const double h[3], const double I[6]);
+/* full 3x3 of a symmetric xx yy zz xy xz yz */
+static inline void jk_sym_full(double F[9], const double I[6]) {
+  F[0] = I[0]; F[4] = I[1]; F[8] = I[2];
+  F[1] = F[3] = I[3];
+  F[2] = F[6] = I[4];
+  F[5] = F[7] = I[5];
+}
+
+/* out = R I R^T, symmetric: only the six distinct entries of R (I R^T) */
+static inline void jk_sym_rotate(double out[6], const double R[9], const double I[6]) {
+  double F[9], RF[9];
+  jk_sym_full(F, I);
+  jk33_mul(RF, R, F);
+  static const int row[6] = {0, 1, 2, 0, 0, 1}, col[6] = {0, 1, 2, 1, 2, 2};
+  for (int k = 0; k < 6; k++) {
+    const double *a = RF + 3 * row[k], *b = R + 3 * col[k];
+    out[k] = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+  }
+}
+
+static inline void jk_inertia_to_parent(double h_out[3], double I_out[6], double m, const double h[3],
+                          const double I[6], const double R[9], const double p[3]) {
+  double hr[3], Ir[6];
+  jk3_mul(hr, R, h);
+  jk_sym_rotate(Ir, R, I);
+  /* parallel axis from the child origin to the parent origin */
+  double hp = jk3_dot(hr, p), pp = jk3_dot(p, p);
+  double diag = 2 * hp + m * pp;
+  I_out[0] = Ir[0] + diag - 2 * hr[0] * p[0] - m * p[0] * p[0];
+  I_out[1] = Ir[1] + diag - 2 * hr[1] * p[1] - m * p[1] * p[1];
+  I_out[2] = Ir[2] + diag - 2 * hr[2] * p[2] - m * p[2] * p[2];
+  I_out[3] = Ir[3] - hr[0] * p[1] - p[0] * hr[1] - m * p[0] * p[1];
+  I_out[4] = Ir[4] - hr[0] * p[2] - p[0] * hr[2] - m * p[0] * p[2];
+  I_out[5] = Ir[5] - hr[1] * p[2] - p[1] * hr[2] - m * p[1] * p[2];
+  h_out[0] = hr[0] + m * p[0];
+  h_out[1] = hr[1] + m * p[1];
+  h_out[2] = hr[2] + m * p[2];
+}
+
+static inline void jk_inertia_dense(double res[36], double m, const double h[3], const double I[6]) {
+  /* [I  hx; hx^T  m 1] */
+  const double r[36] = {I[0],  I[3],  I[4],  0,     -h[2], h[1],
+                        I[3],  I[1],  I[5],  h[2],  0,     -h[0],
+                        I[4],  I[5],  I[2],  -h[1], h[0],  0,
+                        0,     h[2],  -h[1], m,     0,     0,
+                        -h[2], 0,     h[0],  0,     m,     0,
+                        h[1],  -h[0], 0,     0,     0,     m};
+  memcpy(res, r, sizeof r);
+}
 
 /* message into d->error; returns code */
 int jk_fail(jk_data *d, int code, const char *fmt, ...)

@@ -71,59 +71,10 @@ void jk_quat_to_rot(double R[9], const double q[4]) {
   R[6] = s * (x * z - y * w);     R[7] = s * (y * z + x * w);     R[8] = 1 - s * (x * x + y * y);
 }
 
-static void sym_full(double F[9], const double I[6]) {
-  F[0] = I[0]; F[4] = I[1]; F[8] = I[2];
-  F[1] = F[3] = I[3];
-  F[2] = F[6] = I[4];
-  F[5] = F[7] = I[5];
-}
-
-/* out = R I R^T, symmetric: only the six distinct entries of R (I R^T) */
-static void sym_rotate(double out[6], const double R[9], const double I[6]) {
-  double F[9], RF[9];
-  sym_full(F, I);
-  jk33_mul(RF, R, F);
-  static const int row[6] = {0, 1, 2, 0, 0, 1}, col[6] = {0, 1, 2, 1, 2, 2};
-  for (int k = 0; k < 6; k++) {
-    const double *a = RF + 3 * row[k], *b = R + 3 * col[k];
-    out[k] = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-  }
-}
-
-void jk_inertia_to_parent(double h_out[3], double I_out[6], double m, const double h[3],
-                          const double I[6], const double R[9], const double p[3]) {
-  double hr[3], Ir[6];
-  jk3_mul(hr, R, h);
-  sym_rotate(Ir, R, I);
-  /* parallel axis from the child origin to the parent origin */
-  double hp = jk3_dot(hr, p), pp = jk3_dot(p, p);
-  double diag = 2 * hp + m * pp;
-  I_out[0] = Ir[0] + diag - 2 * hr[0] * p[0] - m * p[0] * p[0];
-  I_out[1] = Ir[1] + diag - 2 * hr[1] * p[1] - m * p[1] * p[1];
-  I_out[2] = Ir[2] + diag - 2 * hr[2] * p[2] - m * p[2] * p[2];
-  I_out[3] = Ir[3] - hr[0] * p[1] - p[0] * hr[1] - m * p[0] * p[1];
-  I_out[4] = Ir[4] - hr[0] * p[2] - p[0] * hr[2] - m * p[0] * p[2];
-  I_out[5] = Ir[5] - hr[1] * p[2] - p[1] * hr[2] - m * p[1] * p[2];
-  h_out[0] = hr[0] + m * p[0];
-  h_out[1] = hr[1] + m * p[1];
-  h_out[2] = hr[2] + m * p[2];
-}
-
-void jk_inertia_dense(double res[36], double m, const double h[3], const double I[6]) {
-  /* [I  hx; hx^T  m 1] */
-  const double r[36] = {I[0],  I[3],  I[4],  0,     -h[2], h[1],
-                        I[3],  I[1],  I[5],  h[2],  0,     -h[0],
-                        I[4],  I[5],  I[2],  -h[1], h[0],  0,
-                        0,     h[2],  -h[1], m,     0,     0,
-                        -h[2], 0,     h[0],  0,     m,     0,
-                        h[1],  -h[0], 0,     0,     0,     m};
-  memcpy(res, r, sizeof r);
-}
-
 /* eigenvalues of a symmetric 3x3 (cyclic Jacobi; setup-time only) */
 static void sym_eig(double ev[3], const double I[6]) {
   double A[9];
-  sym_full(A, I);
+  jk_sym_full(A, I);
   for (int sweep = 0; sweep < 50; sweep++) {
     double off = A[1] * A[1] + A[2] * A[2] + A[5] * A[5];
     if (off < 1e-300) break;
@@ -637,7 +588,7 @@ double *jk_scratch_rk4(const jk_model *m, jk_data *d) {
 jk_data *jk_data_create(const jk_model *m) {
   if (!m) return NULL;
   size_t nb = (size_t)m->nbody, nv = (size_t)m->nv;
-  size_t n = 9 * nb + 3 * nb + 9 * nb + 3 * nb + 6 * nv + 4 * 6 * nb + 2 * nv * nv + scratch_size(m);
+  size_t n = 9 * nb + 3 * nb + 9 * nb + 3 * nb + 6 * nv + 3 * 6 * nb + 2 * nv * nv + scratch_size(m);
   size_t head = (sizeof(jk_data) + 15) & ~(size_t)15;
   char *block = calloc(1, head + (n + 1) * sizeof(double));
   if (!block) return NULL;
@@ -651,7 +602,6 @@ jk_data *jk_data_create(const jk_model *m) {
   d->v = p; p += 6 * nb;
   d->a = p; p += 6 * nb;
   d->f = p; p += 6 * nb;
-  d->cJ = p; p += 6 * nb;
   d->M = p; p += nv * nv;
   d->L = p; p += nv * nv;
   d->scratch = p;

@@ -31,25 +31,28 @@ static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const dou
     double vi[6], ai[6], fi[6], Iv[6], c[6];
     jkX_motion(vi, E, r, v + 6 * p);
     jkX_motion(ai, E, r, a + 6 * p);
-    if (nd == 1) {
-      /* revolute S = [axis; 0] or prismatic S = [0; axis]: v x (S qd) has
-       * one cross product per non-zero half */
-      double qdk = qd ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0;
-      for (int e = 0; e < 6; e++) {
+    if (m->body_jnttype[i] == JK_JOINT_REVOLUTE) {
+      /* S = [axis; 0]: v += S qd, a += S qdd + v x (S qd) */
+      double qdk = qd ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0, t[3];
+      for (int e = 0; e < 3; e++) {
         vi[e] += S[e] * qdk;
         ai[e] += S[e] * qddk;
       }
-      if (qdk != 0) {
-        double t[3];
-        if (m->body_jnttype[i] == JK_JOINT_REVOLUTE) {
-          jk3_cross(t, vi, S);
-          jk3_cross(c, vi + 3, S);
-          for (int e = 0; e < 3; e++) { ai[e] += t[e] * qdk; ai[3 + e] += c[e] * qdk; }
-        } else {
-          jk3_cross(t, vi, S + 3);
-          for (int e = 0; e < 3; e++) ai[3 + e] += t[e] * qdk;
-        }
+      jk3_cross(t, vi, S);
+      jk3_cross(c, vi + 3, S);
+      for (int e = 0; e < 3; e++) {
+        ai[e] += t[e] * qdk;
+        ai[3 + e] += c[e] * qdk;
       }
+    } else if (m->body_jnttype[i] == JK_JOINT_PRISMATIC) {
+      /* S = [0; axis] */
+      double qdk = qd ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0, t[3];
+      for (int e = 0; e < 3; e++) {
+        vi[3 + e] += S[3 + e] * qdk;
+        ai[3 + e] += S[3 + e] * qddk;
+      }
+      jk3_cross(t, vi, S + 3);
+      for (int e = 0; e < 3; e++) ai[3 + e] += t[e] * qdk;
     } else {
       double vJ[6] = {0};
       for (int k = 0; k < nd; k++) {
@@ -60,9 +63,10 @@ static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const dou
         }
       }
       for (int e = 0; e < 6; e++) vi[e] += vJ[e];
-      jk_joint_cJ(m, d, i, qd ? qd + adr : NULL, d->cJ + 6 * i);
+      double cJ[6];
+      jk_joint_cJ(m, d, i, qd ? qd + adr : NULL, cJ);
       jk_cross_motion(c, vi, vJ);
-      for (int e = 0; e < 6; e++) ai[e] += c[e] + d->cJ[6 * i + e];
+      for (int e = 0; e < 6; e++) ai[e] += c[e] + cJ[e];
     }
     double mass = m->body_mass[i];
     const double *h = m->body_mcom + 3 * i, *I = m->body_inertia + 6 * i;
@@ -84,8 +88,6 @@ static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const dou
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
     const double *fi = f + 6 * i, *S = d->S + 6 * adr;
     for (int k = 0; k < nd; k++) tau[adr + k] = jk6_dot(S + 6 * k, fi);
-    if (nd == 1) d->cJ[6 * i] = d->cJ[6 * i + 1] = d->cJ[6 * i + 2] = d->cJ[6 * i + 3] =
-                     d->cJ[6 * i + 4] = d->cJ[6 * i + 5] = 0;
     if (p > 0) {
       double fp[6];
       jkXT_force(fp, d->Xrot + 9 * i, d->Xpos + 3 * i, fi);
