@@ -6,7 +6,9 @@ Usage: /usr/bin/python3 scripts/plot_kinetics.py OUT.csv PLOT.png [--mass KG] [-
 One column of panels per joint (the `tau:<joint>` columns, in file order):
 effort on top (N m, or N for a prismatic joint), power below (W; shaded
 above zero = generation, below = absorption). --mass divides both by the
-body mass (N m/kg, W/kg), as gait data are usually reported.
+body mass (N m/kg, W/kg), as gait data are usually reported. Also prints a
+table per joint: effort range, peak generation and absorption, and the work
+done (the time integral of power, trapezoidal) -- positive = net generation.
 """
 import argparse
 import csv
@@ -50,6 +52,17 @@ def main():
     scale = 1.0 / a.mass if a.mass else 1.0
     unit = "/kg" if a.mass else ""
     t = cols["time"]
+
+    print("%-14s %9s %9s %9s %9s %9s" % ("joint", "tau min", "tau max", "P gen",
+                                         "P abs", "work"))
+    print("%-14s %9s %9s %9s %9s %9s" % ("", "N m" + unit, "N m" + unit, "W" + unit,
+                                         "W" + unit, "J" + unit))
+    for j in joints:
+        tau, power = cols["tau:" + j] * scale, cols["power:" + j] * scale
+        work = float(np.sum(0.5 * (power[1:] + power[:-1]) * np.diff(t)))
+        print("%-14s %9.3f %9.3f %9.3f %9.3f %9.3f" % (j, tau.min(), tau.max(),
+                                                       max(power.max(), 0.0),
+                                                       min(power.min(), 0.0), work))
 
     fig, axes = plt.subplots(2, len(joints), figsize=(4 * len(joints), 6), sharex=True,
                              squeeze=False)
