@@ -71,16 +71,6 @@ static inline void jkXT_force(double res[6], const double E[9], const double r[3
   res[0] = n[0] + rf[0]; res[1] = n[1] + rf[1]; res[2] = n[2] + rf[2];
   res[3] = fp[0]; res[4] = fp[1]; res[5] = fp[2];
 }
-/* inverse motion transform: res = X^-1 m (parent coords from child coords) */
-static inline void jkXinv_motion(double res[6], const double E[9], const double r[3],
-                                 const double mv[6]) {
-  double w[3], v[3], rw[3];
-  jk3_mulT(w, E, mv);
-  jk3_mulT(v, E, mv + 3);
-  jk3_cross(rw, r, w);
-  res[0] = w[0]; res[1] = w[1]; res[2] = w[2];
-  res[3] = v[0] + rw[0]; res[4] = v[1] + rw[1]; res[5] = v[2] + rw[2];
-}
 /* motion vector from body coords to world coords, body pose R, p */
 static inline void jk_motion_to_world(double res[6], const double R[9], const double p[3],
                                       const double mv[6]) {
