@@ -20,7 +20,7 @@ extern "C" {
 
 /* Forward kinematics: d->xrot, xpos, Xrot, Xpos, S at q (nq). The algorithms
  * below that take q compute Xrot, Xpos and S themselves; the world poses
- * xrot, xpos are filled only by this function, jk_energy and
+ * xrot, xpos are filled only by this function, jk_aba, jk_energy and
  * jk_coriolis_matrix. */
 int jk_kinematics(const jk_model *m, jk_data *d, const double *q);
 

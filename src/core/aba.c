@@ -1,10 +1,12 @@
 /* Articulated body algorithm (RBDA Table 7.1) for joints of 1 to 6 dofs,
  * in world coordinates (RBDA sec. 7.3): articulated inertias of children
  * then add to their parent's without a coordinate transform, which is what
- * makes this cheaper than the body-coordinate form. Positions stay within a
- * few metres of the world origin in this package's use, so the loss of
- * precision of world-frame inertias is negligible (checked against RNEA and
- * KDL to 1e-9 relative in the tests). */
+ * makes this cheaper than the body-coordinate form. Articulated inertias are
+ * symmetric and kept as their upper triangle (21 numbers), which nearly
+ * halves the work of the rank-nd updates. Positions stay within a few metres
+ * of the world origin in this package's use, so the loss of precision of
+ * world-frame inertias is negligible (checked against RNEA and KDL to 1e-9
+ * relative in the tests). */
 #include "core.h"
 #include "jk/dynamics.h"
 
@@ -40,6 +42,62 @@ static int spd_inverse(double *inv, const double *D, int n) {
   return 1;
 }
 
+/* symmetric 6x6 matrices are stored as the upper triangle, row by row;
+ * sym_idx gives the position of entry (e, f) */
+static const int sym_idx[36] = {0, 1,  2,  3,  4,  5,  1, 6,  7,  8,  9,  10,
+                                2, 7,  11, 12, 13, 14, 3, 8,  12, 15, 16, 17,
+                                4, 9,  13, 16, 18, 19, 5, 10, 14, 17, 19, 20};
+
+/* a . b summed as angular plus linear part: two short chains of additions
+ * instead of one long one, since passes 2 and 3 are recursions whose speed
+ * is set by the latency of these sums */
+static inline double dot6(const double a[6], const double b[6]) {
+  return (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) + (a[3] * b[3] + a[4] * b[4] + a[5] * b[5]);
+}
+
+/* res = P x */
+static inline void sym6_mul(double res[6], const double P[21], const double x[6]) {
+  for (int e = 0; e < 6; e++) {
+    const int *row = sym_idx + 6 * e;
+    res[e] = (P[row[0]] * x[0] + P[row[1]] * x[1] + P[row[2]] * x[2]) +
+             (P[row[3]] * x[3] + P[row[4]] * x[4] + P[row[5]] * x[5]);
+  }
+}
+
+/* rigid-body inertia (mass m, h = m c, I about the origin) as a symmetric
+ * 6x6 [I hx; hx^T m1], written in place (assembling it in a local array
+ * and copying costs store-to-load forwarding stalls) */
+static inline void sym6_rigid(double P[21], double m, const double h[3], const double I[6]) {
+  P[0] = I[0]; P[1] = I[3]; P[2] = I[4]; P[3] = 0; P[4] = -h[2]; P[5] = h[1];
+  P[6] = I[1]; P[7] = I[5]; P[8] = h[2]; P[9] = 0; P[10] = -h[0];
+  P[11] = I[2]; P[12] = -h[1]; P[13] = h[0]; P[14] = 0;
+  P[15] = m; P[16] = 0; P[17] = 0;
+  P[18] = m; P[19] = 0;
+  P[20] = m;
+}
+
+/* what body i passes to its parent (RBDA Table 7.1, no coordinate transform
+ * in world coordinates): IA_p += Ia = IA - U D^-1 U^T and
+ * pA_p += pA + Ia c + U D^-1 u = pA + IA c + U x with x = D^-1 (u - U^T c);
+ * U and UD = U D^-1 are nd x 6 */
+static inline void to_parent(double *restrict IAp, double *restrict pAp, const double *restrict P,
+                             const double pa[6], const double c[6], const double *U,
+                             const double *UD, const double *x, int nd) {
+  double Ic[6];
+  sym6_mul(Ic, P, c);
+  for (int e = 0; e < 6; e++) {
+    double s = pa[e] + Ic[e];
+    for (int l = 0; l < nd; l++) s += U[6 * l + e] * x[l];
+    pAp[e] += s;
+  }
+  for (int e = 0, j = 0; e < 6; e++)
+    for (int f = e; f < 6; f++, j++) {
+      double s = P[j];
+      for (int l = 0; l < nd; l++) s -= UD[6 * l + e] * U[6 * l + f];
+      IAp[j] += s;
+    }
+}
+
 static int singular(const jk_model *m, jk_data *d, int i) {
   return jk_fail(d, JK_E_SINGULAR,
                  "articulated inertia of joint '%s' is not positive definite: the subtree "
@@ -51,130 +109,126 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
            const double *tau, const double *fext, double *qdd) {
   if (!m || !d) return JK_E_ARG;
   if (!qdd) return jk_fail(d, JK_E_ARG, "output array is NULL");
-  int rc = jk_kinematics(m, d, q);
+  int rc = jk_joint_kinematics(m, d, q);
   if (!rc && qd) rc = jk_check_finite(d, "qd", qd, m->nv);
   if (!rc && tau) rc = jk_check_finite(d, "tau", tau, m->nv);
   if (!rc && fext) rc = jk_check_fext(m, d, fext);
   if (rc) return rc;
 
   int nb = m->nbody, nv = m->nv;
-  double *IA = jk_scratch_aba(m, d);   /* (nbody x 36) articulated inertias */
-  double *pA = IA + 36 * nb;           /* (nbody x 6) bias forces */
-  double *Dinv = pA + 6 * nb;          /* (nbody x 36) (S^T IA S)^-1 */
-  double *U = Dinv + 36 * nb;          /* (nv x 6) IA S */
-  double *u = U + 6 * nv;              /* (nv) tau - S^T pA */
-  double *Sw = u + nv;                 /* (nv x 6) motion subspace */
+  double *IA = jk_scratch_aba(m, d);   /* (nbody x 21) articulated inertias */
+  double *pA = IA + 21 * nb;           /* (nbody x 6) bias forces */
+  double *UD = pA + 6 * nb;            /* (nv x 6) IA S D^-1, D = S^T IA S */
+  double *x = UD + 6 * nv;             /* (nv) D^-1 (u - U^T c), u = tau - S^T pA */
+  double *Sw = x + nv;                 /* (nv x 6) motion subspace */
   double *V = d->v, *A = d->a;         /* world velocities, accelerations */
   double *c = d->f;                    /* (nbody x 6) velocity-product accelerations */
 
-  /* pass 1: velocities, velocity-product accelerations, bias forces */
+  /* pass 1: world poses, velocities, velocity-product accelerations, rigid
+   * inertias and bias forces, root to leaves; results are written in place
+   * (restrict: they do not overlap the parent's rows that are read) */
+  static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  memcpy(d->xrot, I3, sizeof I3);
+  memset(d->xpos, 0, 3 * sizeof(double));
   memset(V, 0, 6 * sizeof(double));
   for (int i = 1; i < nb; i++) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    const double *R = d->xrot + 9 * i, *o = d->xpos + 3 * i;
-    double *Vi = V + 6 * i, *ci = c + 6 * i, vJ[6] = {0}, Iv[6], h[3], I[6], cJ[6], cJw[6];
+    int revolute = m->body_jnttype[i] == JK_JOINT_REVOLUTE;
+    double *restrict R = d->xrot + 9 * i, *restrict o = d->xpos + 3 * i;
+    double *restrict Vi = V + 6 * i, *restrict ci = c + 6 * i, *restrict pAi = pA + 6 * i;
+    const double *Vp = V + 6 * p;
+    double vJ[6] = {0}, Iv[6], h[3], I[6];
+    jk_world_pose(R, o, d->xrot + 9 * p, d->xpos + 3 * p, d->Xrot + 9 * i, d->Xpos + 3 * i);
     for (int k = 0; k < nd; k++) {
-      double *s = Sw + 6 * (adr + k);
-      jk_motion_to_world(s, R, o, d->S + 6 * (adr + k));
+      double *restrict s = Sw + 6 * (adr + k);
+      const double *sb = d->S + 6 * (adr + k);
+      if (revolute) { /* S = [axis; 0] */
+        jk3_mul(s, R, sb);
+        jk3_cross(s + 3, o, s);
+      } else {
+        jk_motion_to_world(s, R, o, sb);
+      }
       if (qd)
         for (int e = 0; e < 6; e++) vJ[e] += s[e] * qd[adr + k];
     }
-    for (int e = 0; e < 6; e++) Vi[e] = V[6 * p + e] + vJ[e];
-    /* dS/dt = V x S (+ the body-frame rate of S for planar joints) */
-    jk_cross_motion(ci, Vi, vJ);
+    for (int e = 0; e < 6; e++) Vi[e] = Vp[e] + vJ[e];
+    /* dS/dt = V x S (+ the body-frame rate of S for planar joints), and
+     * Vi x vJ = Vp x vJ */
+    jk_cross_motion(ci, Vp, vJ);
     if (qd && m->body_jnttype[i] == JK_JOINT_PLANAR) {
+      double cJ[6], cJw[6];
       jk_joint_cJ(m, d, i, qd + adr, cJ);
       jk_motion_to_world(cJw, R, o, cJ);
       for (int e = 0; e < 6; e++) ci[e] += cJw[e];
     }
     double mass = m->body_mass[i];
     jk_inertia_to_parent(h, I, mass, m->body_mcom + 3 * i, m->body_inertia + 6 * i, R, o);
-    jk_inertia_dense(IA + 36 * i, mass, h, I);
+    sym6_rigid(IA + 21 * i, mass, h, I);
     jk_inertia_mul(Iv, mass, h, I, Vi);
-    jk_cross_force(pA + 6 * i, Vi, Iv);
+    jk_cross_force(pAi, Vi, Iv);
     if (fext) {
       double fw[6];
       jk_force_to_world(fw, R, o, fext + 6 * i);
-      for (int e = 0; e < 6; e++) pA[6 * i + e] -= fw[e];
+      for (int e = 0; e < 6; e++) pAi[e] -= fw[e];
     }
   }
 
   /* pass 2: articulated inertias and bias forces, leaves to root */
   for (int i = nb - 1; i > 0; i--) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    const double *S = Sw + 6 * adr;
-    double *IAi = IA + 36 * i, *pAi = pA + 6 * i, *Ui = U + 6 * adr, *ui = u + adr;
-    double *Di = Dinv + 36 * i, *IAp = IA + 36 * p, *pAp = pA + 6 * p;
+    const double *S = Sw + 6 * adr, *P = IA + 21 * i, *pa = pA + 6 * i, *ci = c + 6 * i;
+    double *UDi = UD + 6 * adr, *xi = x + adr;
     if (nd == 1) {
-      /* one dof, unrolled: D is a scalar; locals so that the compiler need
-       * not reload them after every store into the parent's rows */
-      double Uv[6], ci[6], s[6];
-      memcpy(s, S, sizeof s);
-      memcpy(ci, c + 6 * i, sizeof ci);
-      for (int e = 0; e < 6; e++) Uv[e] = jk6_dot(IAi + 6 * e, s);
-      double D = jk6_dot(s, Uv);
+      /* one dof: D is a scalar */
+      double Ui[6];
+      sym6_mul(Ui, P, S);
+      double D = dot6(S, Ui);
       if (!(D > 0)) return singular(m, d, i);
-      double Dinv1 = 1 / D, uk = (tau ? tau[adr] : 0) - jk6_dot(s, pAi);
-      Di[0] = Dinv1;
-      ui[0] = uk;
-      memcpy(Ui, Uv, sizeof Uv);
-      if (p == 0) continue;
-      /* IA_p += IA - U U^T / D and, with Ia c = IA c - U (U.c) / D,
-       * pA_p += pA + IA c + U (u - U.c) / D, in one pass over IA */
-      double k = (uk - jk6_dot(Uv, ci)) * Dinv1, rowc[6], Ia[36];
-      for (int e = 0; e < 6; e++) {
-        double Ue = Uv[e] * Dinv1;
-        rowc[e] = pAi[e] + jk6_dot(IAi + 6 * e, ci) + Uv[e] * k;
-        for (int f = 0; f < 6; f++) Ia[6 * e + f] = IAi[6 * e + f] - Ue * Uv[f];
-      }
-      for (int e = 0; e < 6; e++) pAp[e] += rowc[e];
-      for (int e = 0; e < 36; e++) IAp[e] += Ia[e];
+      double Dinv = 1 / D, u = (tau ? tau[adr] : 0) - dot6(S, pa);
+      for (int e = 0; e < 6; e++) UDi[e] = Ui[e] * Dinv;
+      xi[0] = (u - dot6(Ui, ci)) * Dinv;
+      if (p > 0) to_parent(IA + 21 * p, pA + 6 * p, P, pa, ci, Ui, UDi, xi, 1);
       continue;
     }
-    double D[36];
+    double Ui[36], D[36], Dinv[36], u[6];
     for (int k = 0; k < nd; k++) {
-      for (int e = 0; e < 6; e++) Ui[6 * k + e] = jk6_dot(IAi + 6 * e, S + 6 * k);
-      ui[k] = (tau ? tau[adr + k] : 0) - jk6_dot(S + 6 * k, pAi);
+      sym6_mul(Ui + 6 * k, P, S + 6 * k);
+      u[k] = (tau ? tau[adr + k] : 0) - dot6(S + 6 * k, pa);
     }
     for (int k = 0; k < nd; k++)
-      for (int l = 0; l < nd; l++) D[k * nd + l] = jk6_dot(S + 6 * k, Ui + 6 * l);
-    if (!spd_inverse(Di, D, nd)) return singular(m, d, i);
-    if (p == 0) continue;
-    double UD[36] = {0}, Duk[6] = {0};
-    for (int e = 0; e < 6; e++)
-      for (int l = 0; l < nd; l++)
-        for (int k = 0; k < nd; k++) UD[6 * l + e] += Ui[6 * k + e] * Di[k * nd + l];
-    for (int e = 0; e < 6; e++)
-      for (int f = 0; f < 6; f++)
-        for (int l = 0; l < nd; l++) IAi[6 * e + f] -= UD[6 * l + e] * Ui[6 * l + f];
-    for (int l = 0; l < nd; l++)
-      for (int k = 0; k < nd; k++) Duk[l] += Di[l * nd + k] * ui[k];
-    for (int e = 0; e < 6; e++) {
-      double s = pAi[e] + jk6_dot(IAi + 6 * e, c + 6 * i);
-      for (int l = 0; l < nd; l++) s += Ui[6 * l + e] * Duk[l];
-      pAp[e] += s;
+      for (int l = 0; l < nd; l++) D[k * nd + l] = dot6(S + 6 * k, Ui + 6 * l);
+    if (!spd_inverse(Dinv, D, nd)) return singular(m, d, i);
+    for (int l = 0; l < nd; l++) {
+      for (int e = 0; e < 6; e++) {
+        double s = 0;
+        for (int k = 0; k < nd; k++) s += Ui[6 * k + e] * Dinv[k * nd + l];
+        UDi[6 * l + e] = s;
+      }
     }
-    for (int e = 0; e < 36; e++) IAp[e] += IAi[e];
+    /* x = D^-1 u - (U D^-1)^T c */
+    for (int l = 0; l < nd; l++) {
+      double s = -dot6(UDi + 6 * l, ci);
+      for (int k = 0; k < nd; k++) s += Dinv[l * nd + k] * u[k];
+      xi[l] = s;
+    }
+    if (p > 0) to_parent(IA + 21 * p, pA + 6 * p, P, pa, ci, Ui, UDi, xi, nd);
   }
 
-  /* pass 3: accelerations, root to leaves (A_0 = -g) */
+  /* pass 3: accelerations, root to leaves (A_0 = -g):
+   * qdd = D^-1 (u - U^T (A_p + c)) = x - (U D^-1)^T A_p, A = A_p + c + S qdd */
   A[0] = A[1] = A[2] = 0;
   A[3] = -m->gravity[0];
   A[4] = -m->gravity[1];
   A[5] = -m->gravity[2];
   for (int i = 1; i < nb; i++) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    const double *S = Sw + 6 * adr, *Ui = U + 6 * adr, *Di = Dinv + 36 * i;
-    double *Ai = A + 6 * i, x[6];
-    for (int e = 0; e < 6; e++) Ai[e] = A[6 * p + e] + c[6 * i + e];
-    for (int k = 0; k < nd; k++) x[k] = u[adr + k] - jk6_dot(Ui + 6 * k, Ai);
-    for (int k = 0; k < nd; k++) {
-      double s = 0;
-      for (int l = 0; l < nd; l++) s += Di[k * nd + l] * x[l];
-      qdd[adr + k] = s;
-    }
+    const double *S = Sw + 6 * adr, *UDi = UD + 6 * adr, *Ap = A + 6 * p;
+    double ai[6], y[6];
+    for (int e = 0; e < 6; e++) ai[e] = Ap[e] + c[6 * i + e];
+    for (int k = 0; k < nd; k++) y[k] = qdd[adr + k] = x[adr + k] - dot6(UDi + 6 * k, Ap);
     for (int k = 0; k < nd; k++)
-      for (int e = 0; e < 6; e++) Ai[e] += S[6 * k + e] * qdd[adr + k];
+      for (int e = 0; e < 6; e++) ai[e] += S[6 * k + e] * y[k];
+    memcpy(A + 6 * i, ai, sizeof ai);
   }
   return JK_OK;
 }

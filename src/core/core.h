@@ -52,6 +52,18 @@ void jk_axis_angle(double R[9], const double axis[3], double angle);
 /* rotation of a unit quaternion (x y z w) */
 void jk_quat_to_rot(double R[9], const double quat[4]);
 
+/* world pose of a body from its parent's (Rp, op) and E, r:
+ * x_world = Rp (E^T x + r) + op */
+static inline void jk_world_pose(double R[9], double o[3], const double Rp[9], const double op[3],
+                                 const double E[9], const double r[3]) {
+  double t[3];
+  for (int a = 0; a < 3; a++)
+    for (int b = 0; b < 3; b++)
+      R[3 * a + b] = Rp[3 * a] * E[3 * b] + Rp[3 * a + 1] * E[3 * b + 1] + Rp[3 * a + 2] * E[3 * b + 2];
+  jk3_mul(t, Rp, r);
+  for (int a = 0; a < 3; a++) o[a] = op[a] + t[a];
+}
+
 /* motion transform: res = X m (child coords from parent coords) */
 static inline void jkX_motion(double res[6], const double E[9], const double r[3],
                               const double mv[6]) {
@@ -195,7 +207,7 @@ int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
 void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i, double cJ[6]);
 
 /* scratch regions, disjoint so that algorithms may call one another */
-double *jk_scratch_aba(const jk_model *m, jk_data *d);      /* 78 nbody + 13 nv */
+double *jk_scratch_aba(const jk_model *m, jk_data *d);      /* 27 nbody + 13 nv */
 double *jk_scratch_cormat(const jk_model *m, jk_data *d);   /* 24 nv + 16 nbody */
 double *jk_scratch_induced(const jk_model *m, jk_data *d);  /* 3 nv */
 double *jk_scratch_rk4(const jk_model *m, jk_data *d);      /* 10 nv + 2 nq */

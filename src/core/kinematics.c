@@ -109,15 +109,9 @@ int jk_kinematics(const jk_model *m, jk_data *d, const double *q) {
   memcpy(d->xrot, I3, sizeof I3);
   memset(d->xpos, 0, 3 * sizeof(double));
   for (int i = 1; i < m->nbody; i++) {
-    /* world pose: x_world = R_p (E^T x + r) + p_p */
     int p = m->body_parent[i];
-    const double *E = d->Xrot + 9 * i, *Rp = d->xrot + 9 * p;
-    double *R = d->xrot + 9 * i, t[3];
-    for (int a = 0; a < 3; a++)
-      for (int b = 0; b < 3; b++)
-        R[3 * a + b] = Rp[3 * a] * E[3 * b] + Rp[3 * a + 1] * E[3 * b + 1] + Rp[3 * a + 2] * E[3 * b + 2];
-    jk3_mul(t, Rp, d->Xpos + 3 * i);
-    for (int a = 0; a < 3; a++) d->xpos[3 * i + a] = d->xpos[3 * p + a] + t[a];
+    jk_world_pose(d->xrot + 9 * i, d->xpos + 3 * i, d->xrot + 9 * p, d->xpos + 3 * p,
+                  d->Xrot + 9 * i, d->Xpos + 3 * i);
   }
   return JK_OK;
 }

@@ -568,7 +568,7 @@ int jk_check_q(const jk_model *m, jk_data *d, const double *q) {
 
 static size_t scratch_size(const jk_model *m) {
   size_t nb = (size_t)m->nbody, nv = (size_t)m->nv, nq = (size_t)m->nq;
-  return (78 * nb + 13 * nv) + (24 * nv + 16 * nb) + 3 * nv + (10 * nv + 2 * nq);
+  return (27 * nb + 13 * nv) + (24 * nv + 16 * nb) + 3 * nv + (10 * nv + 2 * nq);
 }
 
 double *jk_scratch_aba(const jk_model *m, jk_data *d) {
@@ -576,7 +576,7 @@ double *jk_scratch_aba(const jk_model *m, jk_data *d) {
   return d->scratch;
 }
 double *jk_scratch_cormat(const jk_model *m, jk_data *d) {
-  return d->scratch + 78 * m->nbody + 13 * m->nv;
+  return d->scratch + 27 * m->nbody + 13 * m->nv;
 }
 double *jk_scratch_induced(const jk_model *m, jk_data *d) {
   return jk_scratch_cormat(m, d) + 24 * m->nv + 16 * m->nbody;
