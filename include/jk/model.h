@@ -172,7 +172,9 @@ typedef struct jk_data {
   double *Xrot;     /* (nbody x 9) E: parent coords -> body coords */
   double *Xpos;     /* (nbody x 3) r: body origin in parent coords */
   double *S;        /* (nv x 6) motion subspace columns, body coords */
-  /* velocity / acceleration / force (jk_rnea, jk_aba) */
+  /* velocity / acceleration / force, as left by jk_rnea (jk_energy leaves v
+   * the same; jk_aba leaves v and a in world coordinates and uses f as
+   * scratch) */
   double *v;        /* (nbody x 6) body spatial velocity, body coords */
   double *a;        /* (nbody x 6) body spatial acceleration minus gravity
                        (Featherstone's fictitious base acceleration), body coords */
