@@ -16,13 +16,20 @@ if(JK_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
-find_package(catkin REQUIRED COMPONENTS urdf kdl_parser)
+# the message packages add headers only, so the adapter and the tools still
+# link just urdf and kdl_parser; the node finds roscpp & co. in src/node/node.cmake
+find_package(catkin REQUIRED COMPONENTS urdf kdl_parser
+  message_generation std_msgs sensor_msgs geometry_msgs)
 find_package(orocos_kdl REQUIRED)
 find_package(urdfdom REQUIRED)
+
+add_message_files(FILES InducedAccelerations.msg JointKinetics.msg JointPowers.msg)
+generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES jk_core jk_adapter
+  CATKIN_DEPENDS message_runtime std_msgs sensor_msgs geometry_msgs
 )
 
 # 1. C core (no ROS)
@@ -33,6 +40,9 @@ add_library(jk_adapter STATIC src/adapter/urdf_model.cpp)
 target_include_directories(jk_adapter PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(jk_adapter PUBLIC jk_core ${catkin_LIBRARIES} ${urdfdom_LIBRARIES})
 target_compile_options(jk_adapter PRIVATE -Wall -Wextra -Wpedantic)
+
+# 3. node
+include(src/node/node.cmake)
 
 # 4. tools
 add_executable(jk_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp)
@@ -70,6 +80,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze.py
             $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR}
             --junit ${CMAKE_BINARY_DIR}/test_results/test_jk_analyze.xml)
+  include(test/rostest/rostest.cmake)
 endif()
 
 install(TARGETS jk_analyze jk_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -7,6 +7,15 @@ packages=(
   build-essential cmake catkin python3-catkin-pkg rosbash
   liburdf-dev liburdfdom-dev libkdl-parser-dev liborocos-kdl-dev
   libgtest-dev python3-numpy python3-matplotlib
+  # the node: roscpp, messages (C++ and Python, for the rostests), tf2,
+  # diagnostics; robot_state_publisher for launch/kinetics.launch
+  ros-core-dev libroscpp-dev ros-message-generation ros-message-runtime
+  libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
+  libvisualization-msgs-dev libdiagnostic-msgs-dev libdiagnostic-updater-dev
+  libtf2-ros-dev librosbag-dev ros-robot-state-publisher
+  python3-rospy python3-rostest python3-rostopic topic-tools python3-topic-tools
+  python3-std-msgs python3-sensor-msgs python3-geometry-msgs
+  python3-visualization-msgs python3-diagnostic-msgs python3-tf2-ros
 )
 missing=()
 for p in "${packages[@]}"; do

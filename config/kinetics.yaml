@@ -1,0 +1,65 @@
+# joint_kinetics_node parameters (private, ~name). Every value below is the
+# default; launch/kinetics.launch loads this file into the node's namespace.
+
+# External wrenches, a list of {topic: STR, link: STR}: each topic carries
+# geometry_msgs/WrenchStamped applied ON `link` BY the environment.
+# header.frame_id is the frame the wrench is expressed in and about whose
+# origin it is: a URDF link (resolved with the model's kinematics at that
+# joint-state sample's positions) or any tf2 frame (e.g. a static force-plate
+# frame; looked up without waiting at the wrench stamp, else the latest
+# transform if no older than wrench_max_age; otherwise the sample is rejected).
+# Example: [{topic: force_plate/wrench, link: hand}]
+external_wrenches: []
+
+# Gravity in the world frame = the URDF root link frame (m/s^2). The planar
+# models (two_link, leg3) have y up: [0, -9.81, 0].
+gravity: [0.0, 0.0, -9.81]
+
+# Causal Butterworth low-pass cutoff (Hz) applied alike to the positions, the
+# measured velocities and the wrenches (same filter, same delay: mismatched
+# filtering of kinematics and ground reaction force puts artefacts into joint
+# moments). 0 = no low-pass. The filter delays everything by its
+# low-frequency group delay h / (2 tan(pi cutoff h) sin(pi / (2 order))) s
+# (h = sample interval; 37.5 ms for 6 Hz, order 2, 1 kHz); outputs are
+# stamped input stamp - delay, the time their values refer to.
+cutoff_hz: 0.0
+
+# Order of that Butterworth (1..16).
+filter_order: 2
+
+# Joint-state sample rate (Hz) for the filter and the differentiators.
+# 0 = the interval between the first two joint states after every (re)start.
+# Velocities (when JointState.velocity is absent, of the wrong length or not
+# finite) and accelerations come from the causal three-point differentiator
+# (1.5 x_k - 2 x_k-1 + 0.5 x_k-2) / h: no delay for motion up to quadratic in
+# time. An interval outside 0.5..1.5 of the sample interval restarts the
+# filters (derivatives from rest); missing samples are counted as drops.
+sample_rate_hz: 0.0
+
+# A wrench input with no sample within this many seconds of a joint-state
+# stamp is stale at that stamp. Samples that bracket the stamp within it are
+# interpolated linearly; a single one within it is used as it is.
+wrench_max_age: 0.05
+
+# What a stale wrench input means: "zero" = no contact (zero wrench, counted
+# and warned), "skip" = publish nothing for that joint state. An old wrench
+# is never reused beyond wrench_max_age.
+stale_wrench: zero
+
+# Seconds (ROS time) a joint state may wait for every wrench input to have a
+# sample at or after its stamp, so that fast force plates can be interpolated
+# instead of held. 0 = no wait (the newest sample within wrench_max_age is
+# used). Waiting joint states sit in a preallocated queue of 64.
+wrench_wait: 0.0
+
+# Steady-clock seconds without a valid joint state (an output) after which
+# the node reports ERROR in /diagnostics, logs it and restarts its filters;
+# publishing resumes with the next valid joint state.
+watchdog_timeout: 0.2
+
+# Also publish induced_accelerations (joint_kinetics/InducedAccelerations).
+publish_induced: false
+
+# kinetics_markers arrow length per unit joint effort: m per N*m (revolute)
+# or per N (prismatic).
+marker_scale: 0.01

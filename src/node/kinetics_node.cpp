@@ -1,0 +1,264 @@
+#include "kinetics_node.h"
+
+#include <stdexcept>
+#include <string>
+
+#include <tf2/LinearMath/Matrix3x3.h>
+#include <tf2/LinearMath/Quaternion.h>
+
+namespace jk {
+
+namespace {
+
+// 1 s of 1 kHz input may queue while the callback thread is held up (a burst
+// from a bag, a scheduling hiccup) before roscpp drops the oldest.
+constexpr uint32_t kQueue = 1000;
+
+std::string read_robot_description(const ros::NodeHandle &nh) {
+  std::string key, xml;
+  if (!nh.searchParam("robot_description", key))
+    throw std::runtime_error("parameter robot_description is not set (searched up from namespace '" +
+                             nh.getNamespace() + "')");
+  if (!nh.getParam(key, xml)) throw std::runtime_error("parameter " + key + " is not a string");
+  if (xml.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw std::runtime_error("parameter " + key + " is empty");
+  return xml;
+}
+
+double number(const XmlRpc::XmlRpcValue &v, const std::string &what) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) return static_cast<double>(v);
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(v);
+  throw std::invalid_argument(what + ": not a number");
+}
+
+std::vector<WrenchInputConfig> read_wrench_inputs(const ros::NodeHandle &pnh) {
+  std::vector<WrenchInputConfig> out;
+  XmlRpc::XmlRpcValue list;
+  if (!pnh.getParam("external_wrenches", list)) return out;
+  const std::string where = pnh.resolveName("external_wrenches");
+  if (list.getType() != XmlRpc::XmlRpcValue::TypeArray)
+    throw std::invalid_argument(where + ": must be a list of {topic: ..., link: ...}");
+  for (int i = 0; i < list.size(); i++) {
+    XmlRpc::XmlRpcValue &e = list[i];
+    const std::string at = where + "[" + std::to_string(i) + "]";
+    if (e.getType() != XmlRpc::XmlRpcValue::TypeStruct || !e.hasMember("topic") || !e.hasMember("link") ||
+        e["topic"].getType() != XmlRpc::XmlRpcValue::TypeString ||
+        e["link"].getType() != XmlRpc::XmlRpcValue::TypeString)
+      throw std::invalid_argument(at + ": must be {topic: STRING, link: STRING}");
+    out.push_back({static_cast<std::string>(e["topic"]), static_cast<std::string>(e["link"])});
+    if (out.back().topic.empty()) throw std::invalid_argument(at + ": empty topic");
+  }
+  return out;
+}
+
+PipelineConfig read_config(const ros::NodeHandle &pnh) {
+  PipelineConfig c;
+  c.wrenches = read_wrench_inputs(pnh);
+  XmlRpc::XmlRpcValue g;
+  if (pnh.getParam("gravity", g)) {
+    const std::string where = pnh.resolveName("gravity");
+    if (g.getType() != XmlRpc::XmlRpcValue::TypeArray || g.size() != 3)
+      throw std::invalid_argument(where + ": must be [gx, gy, gz] (m/s^2)");
+    for (int i = 0; i < 3; i++) c.gravity[i] = number(g[i], where);
+  }
+  pnh.param("cutoff_hz", c.cutoff_hz, c.cutoff_hz);
+  pnh.param("filter_order", c.filter_order, c.filter_order);
+  pnh.param("sample_rate_hz", c.sample_rate_hz, c.sample_rate_hz);
+  pnh.param("wrench_max_age", c.wrench_max_age, c.wrench_max_age);
+  std::string stale = "zero";
+  pnh.param("stale_wrench", stale, stale);
+  if (stale != "zero" && stale != "skip")
+    throw std::invalid_argument(pnh.resolveName("stale_wrench") + ": '" + stale + "', must be zero or skip");
+  c.stale_skip = stale == "skip";
+  pnh.param("wrench_wait", c.wrench_wait, c.wrench_wait);
+  pnh.param("publish_induced", c.publish_induced, c.publish_induced);
+  pnh.param("marker_scale", c.marker_scale, c.marker_scale);
+  return c;
+}
+
+// not a rejected message: the sample was used (a stale wrench only under
+// stale_wrench "zero"; it is counted per input besides)
+bool is_event(Reason r, bool stale_skip) {
+  return r == Reason::kClockJump || r == Reason::kTimingBreak || r == Reason::kExtraNames ||
+         r == Reason::kHeldOverflow || (r == Reason::kStaleWrench && !stale_skip);
+}
+
+}  // namespace
+
+KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh)
+    : nh_(nh), pnh_(pnh), cfg_(read_config(pnh)), tf_listener_(tf_), updater_(nh, pnh) {
+  pnh_.param("watchdog_timeout", watchdog_timeout_, watchdog_timeout_);
+  if (!(watchdog_timeout_ > 0))
+    throw std::invalid_argument(pnh_.resolveName("watchdog_timeout") + ": must be > 0 s");
+  ModelPtr model;
+  try {
+    model = model_from_urdf_string(read_robot_description(nh_));
+  } catch (const UrdfError &e) {
+    throw std::runtime_error(std::string("robot_description: ") + e.what());
+  }
+  pipeline_.reset(new KineticsPipeline(std::move(model), cfg_, this));
+
+  efforts_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_efforts", kQueue);
+  powers_pub_ = nh_.advertise<joint_kinetics::JointPowers>("joint_powers", kQueue);
+  kinetics_pub_ = nh_.advertise<joint_kinetics::JointKinetics>("joint_kinetics", kQueue);
+  if (cfg_.publish_induced)
+    induced_pub_ = nh_.advertise<joint_kinetics::InducedAccelerations>("induced_accelerations", kQueue);
+  for (const auto &name : pipeline_->joint_names())
+    reaction_pubs_.push_back(nh_.advertise<geometry_msgs::WrenchStamped>("reaction_wrenches/" + name, kQueue));
+  markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("kinetics_markers", kQueue);
+
+  const auto hints = ros::TransportHints().tcpNoDelay();
+  js_sub_ = nh_.subscribe("joint_states", kQueue, &KineticsNode::joint_state_cb, this, hints);
+  wrench_count_.assign(cfg_.wrenches.size(), 0);
+  for (size_t i = 0; i < cfg_.wrenches.size(); i++)
+    wrench_subs_.push_back(nh_.subscribe<geometry_msgs::WrenchStamped>(
+        cfg_.wrenches[i].topic, kQueue,
+        [this, i](const geometry_msgs::WrenchStamped::ConstPtr &m) { wrench_cb(static_cast<int>(i), m); },
+        ros::VoidConstPtr(), hints));
+
+  updater_.setHardwareID("none");
+  updater_.add("kinetics", this, &KineticsNode::diagnose);
+  start_ = last_output_ = last_diag_ = Clock::now();
+  watchdog_timer_ = nh_.createSteadyTimer(ros::WallDuration(watchdog_timeout_ / 4), &KineticsNode::watchdog_cb, this);
+  if (cfg_.wrench_wait > 0)
+    poll_timer_ = nh_.createSteadyTimer(
+        ros::WallDuration(std::max(cfg_.wrench_wait / 4, 1e-3)),
+        [this](const ros::SteadyTimerEvent &) { pipeline_->poll(ros::Time::now()); });
+  ROS_INFO("joint_kinetics_node: %d joints, %zu wrench inputs, cutoff %g Hz, root frame '%s'",
+           pipeline_->model().nv, cfg_.wrenches.size(), cfg_.cutoff_hz, pipeline_->root_frame());
+}
+
+void KineticsNode::report(Reason r) {
+  if (r == Reason::kNone) return;
+  const Clock::time_point now = Clock::now();
+  Clock::time_point &last = last_warn_[static_cast<int>(r)];
+  // each kind of problem at most once a second; each clock jump always
+  if (r != Reason::kClockJump && now - last < std::chrono::seconds(1)) return;
+  last = now;
+  if (r == Reason::kFilterDesign)
+    ROS_ERROR("%s", pipeline_->message());
+  else
+    ROS_WARN("%s", pipeline_->message());
+}
+
+void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) {
+  cb_start_ = Clock::now();
+  js_count_++;
+  report(pipeline_->on_joint_state(*msg, ros::Time::now()));
+}
+
+void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::ConstPtr &msg) {
+  cb_start_ = Clock::now();
+  wrench_count_[input]++;
+  const ros::Time now = ros::Time::now();
+  if (pipeline_->is_link(msg->header.frame_id) || msg->header.frame_id.empty()) {
+    report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));
+    return;
+  }
+  // a tf frame: at the stamp (static frames succeed at any time), else the
+  // latest transform if it is no older than wrench_max_age; never waits
+  const std::string root = pipeline_->root_frame();
+  geometry_msgs::TransformStamped T;
+  bool ok = false;
+  if (tf_.canTransform(root, msg->header.frame_id, msg->header.stamp)) {
+    T = tf_.lookupTransform(root, msg->header.frame_id, msg->header.stamp);
+    ok = true;
+  } else if (tf_.canTransform(root, msg->header.frame_id, ros::Time(0))) {
+    T = tf_.lookupTransform(root, msg->header.frame_id, ros::Time(0));
+    ok = std::abs((msg->header.stamp - T.header.stamp).toSec()) <= cfg_.wrench_max_age;
+  }
+  if (!ok) {
+    report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));
+    return;
+  }
+  const auto &r = T.transform.rotation;
+  const tf2::Matrix3x3 M(tf2::Quaternion(r.x, r.y, r.z, r.w));
+  double R[9], p[3] = {T.transform.translation.x, T.transform.translation.y, T.transform.translation.z};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) R[3 * i + j] = M[i][j];
+  report(pipeline_->on_wrench(input, *msg, now, R, p));
+}
+
+void KineticsNode::on_output() {
+  const Clock::time_point now = Clock::now();
+  const double dt = std::chrono::duration<double>(now - cb_start_).count();
+  compute_sum_ += dt;
+  compute_max_ = std::max(compute_max_, dt);
+  compute_n_++;
+  if (tripped_) ROS_INFO("joint_kinetics_node: joint states valid again, publishing");
+  tripped_ = false;
+  last_output_ = now;
+  const KineticsPipeline &p = *pipeline_;
+  efforts_pub_.publish(p.efforts());
+  powers_pub_.publish(p.powers());
+  kinetics_pub_.publish(p.kinetics());
+  if (cfg_.publish_induced) induced_pub_.publish(p.induced());
+  for (size_t k = 0; k < reaction_pubs_.size(); k++) reaction_pubs_[k].publish(p.reactions()[k]);
+  markers_pub_.publish(p.markers());
+}
+
+void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
+  const double idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
+  if (!tripped_ && idle > watchdog_timeout_) {
+    tripped_ = true;
+    // restart from scratch when input resumes: no filter state across the gap
+    pipeline_->reset();
+    if (pipeline_->outputs() > 0)
+      ROS_ERROR("joint_kinetics_node: no valid joint state for %.3f s: stopped publishing", idle);
+    else
+      ROS_WARN("joint_kinetics_node: no valid joint state received yet");
+  }
+  updater_.update();
+}
+
+void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
+  const KineticsPipeline &p = *pipeline_;
+  const Clock::time_point now = Clock::now();
+  const double span = std::chrono::duration<double>(now - last_diag_).count();
+  last_diag_ = now;
+  long rejected = 0;
+  for (int r = 1; r < static_cast<int>(Reason::kCount); r++) {
+    const Reason reason = static_cast<Reason>(r);
+    if (!is_event(reason, cfg_.stale_skip)) rejected += p.count(reason);
+    if (p.count(reason) > 0) stat.add(std::string("count: ") + reason_name(reason), p.count(reason));
+  }
+  long stale = 0;
+  for (size_t i = 0; i < cfg_.wrenches.size(); i++) stale += p.stale(static_cast<int>(i));
+  if (tripped_)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "no valid joint state for more than %.3f s",
+                  watchdog_timeout_);
+  else if (p.count(Reason::kFilterDesign) > 0 && p.sample_interval() == 0)
+    stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR, p.message());
+  else if (rejected > rejected_at_diag_)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%ld input messages rejected since the last report; last: %s",
+                  rejected - rejected_at_diag_, p.message());
+  else if (stale > stale_at_diag_)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::WARN, "%ld stale wrench samples since the last report (%s)",
+                  stale - stale_at_diag_, cfg_.stale_skip ? "skipped" : "treated as no contact");
+  else
+    stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "publishing");
+  stat.add("watchdog", tripped_ ? "tripped" : "ok");
+  stat.addf("joint_states rate (Hz)", "%.1f", span > 0 ? js_count_ / span : 0.0);
+  for (size_t i = 0; i < cfg_.wrenches.size(); i++) {
+    stat.addf(cfg_.wrenches[i].topic + " rate (Hz)", "%.1f", span > 0 ? wrench_count_[i] / span : 0.0);
+    stat.add(cfg_.wrenches[i].topic + " stale samples (total)", p.stale(static_cast<int>(i)));
+    wrench_count_[i] = 0;
+  }
+  stat.addf("output rate (Hz)", "%.1f", span > 0 ? (p.outputs() - outputs_at_diag_) / span : 0.0);
+  stat.add("outputs (total)", p.outputs());
+  stat.add("dropped joint states (total)", p.drops());
+  stat.add("rejected messages (total)", rejected);
+  stat.add("last problem", p.message());
+  stat.addf("compute time mean (us)", "%.1f", compute_n_ ? 1e6 * compute_sum_ / compute_n_ : 0.0);
+  stat.addf("compute time max (us)", "%.1f", 1e6 * compute_max_);
+  stat.addf("sample interval (s)", "%.6f", p.sample_interval());
+  stat.addf("filter delay (s)", "%.6f", p.delay_seconds());
+  js_count_ = 0;
+  rejected_at_diag_ = rejected;
+  stale_at_diag_ = stale;
+  outputs_at_diag_ = p.outputs();
+  compute_sum_ = compute_max_ = 0;
+  compute_n_ = 0;
+}
+
+}  // namespace jk

@@ -1,0 +1,65 @@
+// ROS side of joint_kinetics_node: parameters, robot_description,
+// subscriptions, tf2, publishing, diagnostics and the watchdog around a
+// KineticsPipeline (which does all the computing). Topics and parameters:
+// config/kinetics.yaml and the README. Takes its NodeHandles so the same class
+// can back a nodelet. Single-threaded: every callback runs in ros::spin().
+#ifndef JOINT_KINETICS_KINETICS_NODE_H
+#define JOINT_KINETICS_KINETICS_NODE_H
+
+#include <array>
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <ros/ros.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include "kinetics_pipeline.h"
+
+namespace jk {
+
+class KineticsNode : public OutputSink {
+ public:
+  // Reads everything once. Throws std::exception naming what is wrong: a
+  // missing, empty or invalid robot_description, or a bad parameter.
+  KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh);
+
+  void on_output() override;
+
+ private:
+  void joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg);
+  void wrench_cb(int input, const geometry_msgs::WrenchStamped::ConstPtr &msg);
+  void watchdog_cb(const ros::SteadyTimerEvent &);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat);
+  void report(Reason r);
+
+  using Clock = std::chrono::steady_clock;
+  ros::NodeHandle nh_, pnh_;
+  PipelineConfig cfg_;
+  double watchdog_timeout_ = 0.2;
+  std::unique_ptr<KineticsPipeline> pipeline_;
+
+  tf2_ros::Buffer tf_;
+  tf2_ros::TransformListener tf_listener_;
+  ros::Subscriber js_sub_;
+  std::vector<ros::Subscriber> wrench_subs_;
+  ros::Publisher efforts_pub_, powers_pub_, kinetics_pub_, induced_pub_, markers_pub_;
+  std::vector<ros::Publisher> reaction_pubs_;
+  diagnostic_updater::Updater updater_;
+  ros::SteadyTimer watchdog_timer_, poll_timer_;
+
+  // watchdog and statistics (since the last diagnostics update unless "total")
+  Clock::time_point start_, last_output_, cb_start_, last_diag_;
+  bool tripped_ = false;
+  long js_count_ = 0, outputs_at_diag_ = 0, rejected_at_diag_ = 0, stale_at_diag_ = 0;
+  std::vector<long> wrench_count_;
+  double compute_sum_ = 0, compute_max_ = 0;  // s
+  long compute_n_ = 0;
+  std::array<Clock::time_point, static_cast<int>(Reason::kCount)> last_warn_{};
+};
+
+}  // namespace jk
+
+#endif

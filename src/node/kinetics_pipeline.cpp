@@ -1,0 +1,607 @@
+#include "kinetics_pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <stdexcept>
+
+namespace jk {
+
+namespace {
+
+const char *const kReasonNames[] = {
+    "none",           "no clock",       "zero stamp",     "empty position",
+    "length mismatch", "duplicate name", "missing joint",  "non-finite value",
+    "duplicate stamp", "out-of-order stamp", "empty frame_id", "unknown frame_id",
+    "stale wrench",   "filter design",  "clock jump back", "timing break",
+    "held queue overflow", "extra joint names"};
+static_assert(sizeof(kReasonNames) / sizeof(kReasonNames[0]) ==
+                  static_cast<size_t>(Reason::kCount),
+              "one name per reason");
+
+void require(bool ok, const std::string &what) {
+  if (!ok) throw std::invalid_argument(what);
+}
+
+bool finite3(double a, double b, double c) {
+  return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
+}
+
+// out = R x (R row-major 3x3)
+void rotate(const double R[9], const double x[3], double out[3]) {
+  for (int i = 0; i < 3; i++) out[i] = R[3 * i] * x[0] + R[3 * i + 1] * x[1] + R[3 * i + 2] * x[2];
+}
+
+// A wrench [n; f] in a frame with pose R, p in the world -> world [n_O; f]
+// about the world origin: f_w = R f, n_O = R n + p x f_w.
+void frame_to_world(const double R[9], const double p[3], const double w[6], double out[6]) {
+  double n[3], f[3];
+  rotate(R, w, n);
+  rotate(R, w + 3, f);
+  out[0] = n[0] + p[1] * f[2] - p[2] * f[1];
+  out[1] = n[1] + p[2] * f[0] - p[0] * f[2];
+  out[2] = n[2] + p[0] * f[1] - p[1] * f[0];
+  out[3] = f[0];
+  out[4] = f[1];
+  out[5] = f[2];
+}
+
+}  // namespace
+
+const char *reason_name(Reason r) { return kReasonNames[static_cast<int>(r)]; }
+
+KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink)
+    : model_(std::move(model)), cfg_(cfg), sink_(sink) {
+  const jk_model *m = model_.get();
+  require(m != nullptr, "no model");
+  nv_ = m->nv;
+  for (int b = 1; b < m->nbody; b++)
+    if (m->body_nv[b] != 1)
+      throw UrdfError("joint '" + std::string(m->body_jntname[b]) +
+                      "': floating and planar joints are not supported by the node yet");
+  require(nv_ > 0, "robot_description has no moving joint");
+  require(finite3(cfg.gravity[0], cfg.gravity[1], cfg.gravity[2]), "gravity: not finite");
+  require(std::isfinite(cfg.cutoff_hz) && cfg.cutoff_hz >= 0, "cutoff_hz: must be >= 0");
+  require(cfg.filter_order >= 1 && cfg.filter_order <= JK_BUTTER_MAX_ORDER,
+          "filter_order: must be 1.." + std::to_string(JK_BUTTER_MAX_ORDER));
+  require(std::isfinite(cfg.sample_rate_hz) && cfg.sample_rate_hz >= 0,
+          "sample_rate_hz: must be >= 0");
+  require(std::isfinite(cfg.wrench_max_age) && cfg.wrench_max_age > 0,
+          "wrench_max_age: must be > 0");
+  require(std::isfinite(cfg.wrench_wait) && cfg.wrench_wait >= 0, "wrench_wait: must be >= 0");
+  require(std::isfinite(cfg.marker_scale) && cfg.marker_scale >= 0, "marker_scale: must be >= 0");
+  jk_model_set_gravity(model_.get(), cfg.gravity.data());
+  filter_on_ = cfg.cutoff_hz > 0;
+  if (cfg.sample_rate_hz > 0) {
+    h_ = 1.0 / cfg.sample_rate_hz;
+    require(design(h_), "cutoff_hz " + std::to_string(cfg.cutoff_hz) +
+                            ": needs 1e-6 sample_rate_hz <= cutoff_hz < sample_rate_hz / 2");
+  }
+  data_ = jk_data_create(m);
+  if (!data_) throw std::bad_alloc();
+
+  // outputs name the moving joints in velocity-coordinate order
+  for (int k = 0; k < nv_; k++) {
+    int b = m->dof_body[k];
+    names_.emplace_back(m->body_jntname[b]);
+    body_of_.push_back(b);
+  }
+  msg_index_.assign(nv_, -1);
+
+  const int nw = static_cast<int>(cfg.wrenches.size());
+  inputs_.resize(nw);
+  for (int i = 0; i < nw; i++) {
+    WrenchInput &in = inputs_[i];
+    in.link = link_index(*m, cfg.wrenches[i].link);
+    in.body = m->link_body[in.link];
+    if (in.body == 0)
+      throw UrdfError("external_wrenches[" + std::to_string(i) + "]: link '" +
+                      cfg.wrenches[i].link +
+                      "' is part of the fixed base: a wrench on it moves no joint");
+    in.ring.resize(kWrenchCapacity);
+    wbody_.push_back(in.body);
+  }
+
+  held_.resize(kHeldCapacity);
+  held_q_.resize(kHeldCapacity * nv_);
+  held_qd_.resize(kHeldCapacity * nv_);
+  fq_.resize(nv_);
+  fv_.resize(nv_);
+  dq_.resize(nv_);
+  dv_.resize(nv_);
+  for (auto *v : {&first_q_, &first_qd_, &q_, &qd_, &qdd_, &tau_, &grav_, &cor_, &ext_,
+                  &inert_, &zero_, &power_})
+    v->assign(nv_, 0.0);
+  fext_.assign(6 * m->nbody, 0.0);
+  wf_.assign(6 * nw, 0.0);
+  wworld_.assign(6 * nw, 0.0);
+  const int nsrc = nv_ + 2 + nw;
+  induced_out_.assign(nv_ * nsrc, 0.0);
+
+  // preallocated messages: names and frames set once, values sized once
+  efforts_.name = names_;
+  efforts_.position.assign(nv_, 0.0);
+  efforts_.velocity.assign(nv_, 0.0);
+  efforts_.effort.assign(nv_, 0.0);
+  powers_.name = names_;
+  powers_.power.assign(nv_, 0.0);
+  kinetics_.name = names_;
+  for (auto *v : {&kinetics_.position, &kinetics_.velocity, &kinetics_.acceleration,
+                  &kinetics_.effort, &kinetics_.effort_inertial, &kinetics_.effort_velocity,
+                  &kinetics_.effort_gravity, &kinetics_.effort_external, &kinetics_.power})
+    v->assign(nv_, 0.0);
+  if (cfg.publish_induced) {
+    induced_.name = names_;
+    for (const auto &n : names_) induced_.source.push_back("effort:" + n);
+    induced_.source.push_back("gravity");
+    induced_.source.push_back("velocity");
+    for (const auto &w : cfg.wrenches) induced_.source.push_back("wrench:" + w.topic);
+    induced_.acceleration.assign(nv_ * nsrc, 0.0);
+  }
+  reactions_.resize(nv_);
+  markers_.markers.resize(nv_);
+  for (int k = 0; k < nv_; k++) {
+    const int b = body_of_[k];
+    // the joint frame of a URDF joint is its child link's frame
+    const std::string child = m->link_name[m->body_link[b]];
+    reactions_[k].header.frame_id = child;
+    visualization_msgs::Marker &mk = markers_.markers[k];
+    mk.header.frame_id = child;
+    mk.ns = "joint_moments";
+    mk.id = k;
+    mk.type = visualization_msgs::Marker::ARROW;
+    mk.action = visualization_msgs::Marker::ADD;
+    mk.pose.orientation.w = 1.0;
+    mk.scale.x = 0.01;  // shaft diameter (m)
+    mk.scale.y = 0.02;  // head diameter
+    mk.scale.z = 0.02;  // head length
+    mk.color.a = 1.0;
+    mk.points.resize(2);
+  }
+  restart();
+}
+
+KineticsPipeline::~KineticsPipeline() { jk_data_destroy(data_); }
+
+Reason KineticsPipeline::reject(Reason r, const char *fmt, ...) {
+  counts_[static_cast<int>(r)]++;
+  va_list ap;
+  va_start(ap, fmt);
+  std::vsnprintf(msg_, sizeof msg_, fmt, ap);
+  va_end(ap);
+  return r;
+}
+
+bool KineticsPipeline::design(double h) {
+  if (!filter_on_) {
+    delay_ = 0.0;
+    return true;
+  }
+  if (jk_butter_lowpass(&bw_, cfg_.filter_order, cfg_.cutoff_hz, 1.0 / h) != JK_OK) return false;
+  // low-frequency group delay of the causal Butterworth (include/jk/filter.h)
+  delay_ = h / (2.0 * std::tan(M_PI * cfg_.cutoff_hz * h) *
+                std::sin(M_PI / (2.0 * cfg_.filter_order)));
+  return true;
+}
+
+void KineticsPipeline::restart() {
+  nsamples_ = 0;
+  if (cfg_.sample_rate_hz == 0) {
+    h_ = 0.0;
+    delay_ = 0.0;
+  }
+  for (auto &in : inputs_) in.filt_ready = false;
+}
+
+void KineticsPipeline::reset() {
+  held_head_ = held_size_ = 0;
+  for (auto &in : inputs_) in.head = in.size = 0;
+  have_last_ = false;
+  restart();
+}
+
+bool KineticsPipeline::is_link(const std::string &frame) const {
+  return jk_model_link(model_.get(), frame.c_str()) >= 0;
+}
+
+bool KineticsPipeline::names_changed(const sensor_msgs::JointState &js) const {
+  if (js.name.size() != msg_names_.size()) return true;
+  for (size_t i = 0; i < js.name.size(); i++)
+    if (js.name[i] != msg_names_[i]) return true;
+  return false;
+}
+
+Reason KineticsPipeline::resolve_names(const sensor_msgs::JointState &js) {
+  resolved_ = false;
+  const size_t n = js.name.size();
+  for (size_t i = 0; i < n; i++)
+    for (size_t j = i + 1; j < n; j++)
+      if (js.name[i] == js.name[j])
+        return reject(Reason::kDuplicateName, "joint_states: joint name '%s' appears twice (at %zu and %zu)",
+                      js.name[i].c_str(), i, j);
+  for (int k = 0; k < nv_; k++) {
+    msg_index_[k] = -1;
+    for (size_t i = 0; i < n; i++)
+      if (js.name[i] == names_[k]) msg_index_[k] = static_cast<int>(i);
+    if (msg_index_[k] < 0)
+      return reject(Reason::kMissingJoint, "joint_states: moving URDF joint '%s' is missing",
+                    names_[k].c_str());
+  }
+  msg_names_ = js.name;
+  resolved_ = true;
+  std::string extra;
+  for (const auto &name : js.name) {
+    bool known = false;
+    for (const auto &mine : names_) known = known || name == mine;
+    if (!known) extra += (extra.empty() ? "" : ", ") + name;
+  }
+  if (!extra.empty())
+    return reject(Reason::kExtraNames, "joint_states: ignoring names not moving joints of the URDF: %s",
+                  extra.c_str());
+  return Reason::kNone;
+}
+
+Reason KineticsPipeline::on_joint_state(const sensor_msgs::JointState &js, const ros::Time &now) {
+  Reason event = Reason::kNone;
+  if (now.isZero())
+    return reject(Reason::kNoClock, "joint_states: ROS time is 0 (use_sim_time without /clock?): waiting");
+  if (!last_now_.isZero() && now < last_now_) {
+    reset();
+    event = reject(Reason::kClockJump, "ROS time jumped back by %.6f s: filters and alignment restarted",
+                   (last_now_ - now).toSec());
+  }
+  last_now_ = now;
+  if (js.header.stamp.isZero()) return reject(Reason::kZeroStamp, "joint_states: header.stamp is 0");
+  if (js.position.empty()) return reject(Reason::kEmptyPosition, "joint_states: position is empty");
+  if (js.name.size() != js.position.size())
+    return reject(Reason::kLengthMismatch, "joint_states: %zu names but %zu positions", js.name.size(),
+                  js.position.size());
+  if (!resolved_ || names_changed(js)) {
+    Reason r = resolve_names(js);
+    if (r != Reason::kNone && r != Reason::kExtraNames) return r;
+    if (r == Reason::kExtraNames) event = r;
+  }
+  if (held_size_ == kHeldCapacity) {
+    release(now, true);
+    event = reject(Reason::kHeldOverflow, "joint_states: %d held for wrenches, oldest released early",
+                   kHeldCapacity);
+  }
+  const int slot = (held_head_ + held_size_) % kHeldCapacity;
+  double *q = &held_q_[slot * nv_], *qd = &held_qd_[slot * nv_];
+  bool has_qd = js.velocity.size() == js.name.size();
+  for (int k = 0; k < nv_; k++) {
+    const int i = msg_index_[k];
+    q[k] = js.position[i];
+    if (!std::isfinite(q[k]))
+      return reject(Reason::kNonFinite, "joint_states: position of '%s' is %g", names_[k].c_str(), q[k]);
+    if (has_qd) {
+      qd[k] = js.velocity[i];
+      has_qd = std::isfinite(qd[k]);
+    }
+  }
+  if (have_last_ && js.header.stamp <= last_stamp_)
+    return js.header.stamp == last_stamp_
+               ? reject(Reason::kDuplicateStamp, "joint_states: stamp %.9f repeats the previous one",
+                        js.header.stamp.toSec())
+               : reject(Reason::kOutOfOrder, "joint_states: stamp %.9f is %.6f s before the previous one",
+                        js.header.stamp.toSec(), (last_stamp_ - js.header.stamp).toSec());
+  have_last_ = true;
+  last_stamp_ = js.header.stamp;
+  held_[slot] = Held{js.header.stamp, now, has_qd};
+  held_size_++;
+  const Reason r = release(now, false);
+  return r != Reason::kNone ? r : event;
+}
+
+bool KineticsPipeline::inputs_ready(const ros::Time &t) const {
+  for (const auto &in : inputs_)
+    if (in.size == 0 || in.ring[(in.head - 1 + kWrenchCapacity) % kWrenchCapacity].stamp < t)
+      return false;
+  return true;
+}
+
+Reason KineticsPipeline::release(const ros::Time &now, bool force_one) {
+  Reason last = Reason::kNone;
+  while (held_size_ > 0) {
+    const Held &h = held_[held_head_];
+    const bool expired = (now - h.arrival).toSec() >= cfg_.wrench_wait;
+    if (!force_one && !expired && !inputs_ready(h.stamp)) break;
+    const Reason r = process(held_head_);
+    held_head_ = (held_head_ + 1) % kHeldCapacity;
+    held_size_--;
+    if (r != Reason::kNone) last = r;
+    if (force_one) break;
+  }
+  return last;
+}
+
+void KineticsPipeline::poll(const ros::Time &now) {
+  if (!now.isZero() && now >= last_now_) release(now, false);
+}
+
+Reason KineticsPipeline::process(int slot) {
+  const Held &h = held_[slot];
+  const double *q = &held_q_[slot * nv_], *qd = &held_qd_[slot * nv_];
+  Reason event = Reason::kNone;
+  if (nsamples_ > 0 && h_ > 0) {
+    const double dt = (h.stamp - prev_t_).toSec();
+    if (dt < 0.5 * h_ || dt > 1.5 * h_) {
+      const long missing = std::lround(dt / h_) - 1;
+      if (missing > 0) drops_ += missing;
+      event = reject(Reason::kTimingBreak,
+                     "joint_states: interval %.6f s where %.6f s was expected: derivatives restart from rest",
+                     dt, h_);
+      restart();
+    }
+  }
+  const double dt = (h.stamp - prev_t_).toSec();
+  prev_t_ = h.stamp;
+  if (nsamples_ == 0) {
+    // first sample after a (re)start: at rest (zero derivatives unless measured)
+    first_has_qd_ = h.has_qd;
+    for (int k = 0; k < nv_; k++) {
+      first_q_[k] = q_[k] = q[k];
+      first_qd_[k] = qd_[k] = h.has_qd ? qd[k] : 0.0;
+      qdd_[k] = 0.0;
+    }
+    nsamples_ = 1;
+    if (design_failed_)
+      return reject(Reason::kFilterDesign, "cutoff_hz %g was impossible at the last estimated rate: "
+                    "estimating again from the next interval", cfg_.cutoff_hz);
+    const Reason r = compute(h.stamp, q);
+    return r != Reason::kNone ? r : event;
+  }
+  if (nsamples_ == 1) {
+    if (h_ == 0) {
+      h_ = dt;
+      design_failed_ = !design(h_);
+      if (design_failed_) {
+        restart();
+        return reject(Reason::kFilterDesign,
+                      "cutoff_hz %g with filter_order %d is impossible at the estimated %.3f Hz "
+                      "(needs cutoff < rate / 2): set sample_rate_hz or cutoff_hz",
+                      cfg_.cutoff_hz, cfg_.filter_order, 1.0 / h_);
+      }
+    }
+    // the chains start in the steady state of the first sample
+    for (int k = 0; k < nv_; k++) {
+      if (filter_on_) {
+        jk_butter_reset(&bw_, &fq_[k], first_q_[k]);
+        if (first_has_qd_) jk_butter_reset(&bw_, &fv_[k], first_qd_[k]);
+      }
+      jk_causal_diff_reset(&dq_[k], h_, first_q_[k]);
+      jk_causal_diff_reset(&dv_[k], h_, first_qd_[k]);
+    }
+    prev_has_qd_ = first_has_qd_;
+  }
+  for (int k = 0; k < nv_; k++) {
+    const double qf = filter_on_ ? jk_butter_step(&bw_, &fq_[k], q[k]) : q[k];
+    double v = jk_causal_diff_step(&dq_[k], qf);
+    if (h.has_qd) {
+      if (filter_on_ && !prev_has_qd_) jk_butter_reset(&bw_, &fv_[k], qd[k]);
+      v = filter_on_ ? jk_butter_step(&bw_, &fv_[k], qd[k]) : qd[k];
+    }
+    q_[k] = qf;
+    qd_[k] = v;
+    qdd_[k] = jk_causal_diff_step(&dv_[k], v);
+  }
+  prev_has_qd_ = h.has_qd;
+  nsamples_++;
+  const Reason r = compute(h.stamp, q);
+  return r != Reason::kNone ? r : event;
+}
+
+void KineticsPipeline::to_world(const WrenchSample &s, double w[6]) const {
+  if (s.link < 0) {
+    for (int c = 0; c < 6; c++) w[c] = s.w[c];
+    return;
+  }
+  double R[9], p[3];
+  jk_link_pose(model_.get(), data_, s.link, R, p);
+  frame_to_world(R, p, s.w, w);
+}
+
+bool KineticsPipeline::align(int input, const ros::Time &t, double w[6]) {
+  const WrenchInput &in = inputs_[input];
+  // newest first: a = newest sample at or before t, b = the one after it
+  int a = -1, b = -1;
+  for (int n = 0; n < in.size; n++) {
+    const int idx = (in.head - 1 - n + 2 * kWrenchCapacity) % kWrenchCapacity;
+    if (in.ring[idx].stamp <= t) {
+      a = idx;
+      break;
+    }
+    b = idx;
+  }
+  const double max_age = cfg_.wrench_max_age;
+  const double da = a >= 0 ? (t - in.ring[a].stamp).toSec() : INFINITY;
+  const double db = b >= 0 ? (in.ring[b].stamp - t).toSec() : INFINITY;
+  const bool a_ok = da <= max_age, b_ok = db <= max_age;
+  if (!a_ok && !b_ok) return false;
+  if (a_ok && b_ok && in.ring[a].link == in.ring[b].link) {
+    const double s = da / (da + db);
+    WrenchSample x = in.ring[a];
+    for (int c = 0; c < 6; c++) x.w[c] += s * (in.ring[b].w[c] - in.ring[a].w[c]);
+    to_world(x, w);
+  } else {
+    to_world(in.ring[a_ok && (!b_ok || da <= db) ? a : b], w);
+  }
+  return true;
+}
+
+Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
+  const jk_model *m = model_.get();
+  const int nw = static_cast<int>(inputs_.size());
+  Reason event = Reason::kNone;
+  bool skip = false;
+  if (nw > 0) {
+    // link-frame wrenches are resolved at the sample's own (raw) positions
+    jk_kinematics(m, data_, q_raw);
+    for (int i = 0; i < nw; i++) {
+      WrenchInput &in = inputs_[i];
+      double *w = &wworld_[6 * i];
+      if (!align(i, t, w)) {
+        in.stale++;
+        event = reject(Reason::kStaleWrench,
+                       "wrench '%s': no sample within wrench_max_age %.3f s of stamp %.9f: %s",
+                       cfg_.wrenches[i].topic.c_str(), cfg_.wrench_max_age, t.toSec(),
+                       cfg_.stale_skip ? "nothing published" : "treated as no contact");
+        if (cfg_.stale_skip) {
+          in.filt_ready = false;
+          skip = true;
+          continue;
+        }
+        for (int c = 0; c < 6; c++) w[c] = 0.0;
+      }
+      if (filter_on_) {
+        if (!in.filt_ready)
+          for (int c = 0; c < 6; c++) jk_butter_reset(&bw_, &in.filt[c], w[c]);
+        in.filt_ready = true;
+        for (int c = 0; c < 6; c++) w[c] = jk_butter_step(&bw_, &in.filt[c], w[c]);
+      }
+    }
+  }
+  if (skip) return event;
+
+  // external forces in body coordinates at the positions used
+  std::fill(fext_.begin(), fext_.end(), 0.0);
+  if (nw > 0) {
+    if (filter_on_) jk_kinematics(m, data_, q_.data());
+    const double origin[3] = {0.0, 0.0, 0.0};
+    for (int i = 0; i < nw; i++) {
+      const double *w = &wworld_[6 * i];
+      double *f = &wf_[6 * i];
+      jk_wrench_world(m, data_, inputs_[i].body, w + 3, origin, w, f);
+      for (int c = 0; c < 6; c++) fext_[6 * inputs_[i].body + c] += f[c];
+    }
+  }
+
+  // effort split; the full RNEA runs last so that data_->f holds its reactions
+  int rc = jk_gravity(m, data_, q_.data(), grav_.data());
+  if (rc == JK_OK) rc = jk_coriolis(m, data_, q_.data(), qd_.data(), cor_.data());
+  if (rc == JK_OK) rc = jk_rnea(m, data_, q_.data(), zero_.data(), zero_.data(), fext_.data(), ext_.data());
+  if (rc == JK_OK) rc = jk_crba(m, data_, q_.data());
+  if (rc == JK_OK && cfg_.publish_induced)
+    rc = jk_induced(m, data_, q_.data(), qd_.data(), tau_.data(), nw, wbody_.data(), wf_.data(),
+                    induced_out_.data());
+  if (rc == JK_OK) {
+    for (int i = 0; i < nv_; i++) {
+      double s = 0.0;
+      for (int j = 0; j < nv_; j++) s += data_->M[i * nv_ + j] * qdd_[j];
+      inert_[i] = s;
+      ext_[i] -= grav_[i];
+    }
+    rc = jk_rnea(m, data_, q_.data(), qd_.data(), qdd_.data(), fext_.data(), tau_.data());
+  }
+  bool finite = rc == JK_OK;
+  for (int k = 0; k < nv_ && finite; k++)
+    finite = std::isfinite(tau_[k]) && std::isfinite(inert_[k]) && std::isfinite(ext_[k]) &&
+             std::isfinite(qd_[k]) && std::isfinite(qdd_[k]);
+  if (!finite)
+    return reject(Reason::kNonFinite, "joint_states at %.9f: dynamics failed (%s): nothing published",
+                  t.toSec(), rc == JK_OK ? "non-finite result" : data_->error);
+  jk_joint_power(m, tau_.data(), qd_.data(), power_.data());
+
+  // values refer to the stamp minus the low-pass delay
+  fill(t.toSec() > delay_ ? t - ros::Duration(delay_) : t);
+  outputs_++;
+  if (sink_) sink_->on_output();
+  return event;
+}
+
+void KineticsPipeline::fill(const ros::Time &stamp) {
+  const jk_model *m = model_.get();
+  efforts_.header.stamp = powers_.header.stamp = kinetics_.header.stamp = stamp;
+  for (int k = 0; k < nv_; k++) {
+    efforts_.position[k] = kinetics_.position[k] = q_[k];
+    efforts_.velocity[k] = kinetics_.velocity[k] = qd_[k];
+    efforts_.effort[k] = kinetics_.effort[k] = tau_[k];
+    kinetics_.acceleration[k] = qdd_[k];
+    kinetics_.effort_inertial[k] = inert_[k];
+    kinetics_.effort_velocity[k] = cor_[k];
+    kinetics_.effort_gravity[k] = grav_[k];
+    kinetics_.effort_external[k] = ext_[k];
+    powers_.power[k] = kinetics_.power[k] = power_[k];
+
+    const int b = body_of_[k];
+    const double *f = &data_->f[6 * b];
+    geometry_msgs::WrenchStamped &r = reactions_[k];
+    r.header.stamp = stamp;
+    r.wrench.torque.x = f[0];
+    r.wrench.torque.y = f[1];
+    r.wrench.torque.z = f[2];
+    r.wrench.force.x = f[3];
+    r.wrench.force.y = f[4];
+    r.wrench.force.z = f[5];
+
+    // arrow along +-axis, length |effort| * scale; red generation, blue absorption
+    visualization_msgs::Marker &mk = markers_.markers[k];
+    mk.header.stamp = stamp;
+    const double *axis = &m->body_axis[3 * b];
+    const double len = tau_[k] * cfg_.marker_scale;
+    mk.points[1].x = axis[0] * len;
+    mk.points[1].y = axis[1] * len;
+    mk.points[1].z = axis[2] * len;
+    const bool gen = power_[k] > 0, abs = power_[k] < 0;
+    mk.color.r = gen ? 1.0f : (abs ? 0.0f : 0.5f);
+    mk.color.g = gen || abs ? 0.0f : 0.5f;
+    mk.color.b = abs ? 1.0f : (gen ? 0.0f : 0.5f);
+  }
+  if (cfg_.publish_induced) {
+    induced_.header.stamp = stamp;
+    const size_t nsrc = induced_.source.size();
+    // core: column-major nv x nsrc; message: row-major
+    for (int i = 0; i < nv_; i++)
+      for (size_t j = 0; j < nsrc; j++) induced_.acceleration[i * nsrc + j] = induced_out_[j * nv_ + i];
+  }
+}
+
+Reason KineticsPipeline::on_wrench(int input, const geometry_msgs::WrenchStamped &w, const ros::Time &now,
+                                   const double *R, const double *p) {
+  WrenchInput &in = inputs_[input];
+  const char *topic = cfg_.wrenches[input].topic.c_str();
+  Reason event = Reason::kNone;
+  if (now.isZero())
+    return reject(Reason::kNoClock, "wrench '%s': ROS time is 0 (use_sim_time without /clock?): waiting", topic);
+  if (!last_now_.isZero() && now < last_now_) {
+    reset();
+    event = reject(Reason::kClockJump, "ROS time jumped back by %.6f s: filters and alignment restarted",
+                   (last_now_ - now).toSec());
+  }
+  last_now_ = now;
+  const ros::Time &t = w.header.stamp;
+  if (t.isZero()) return reject(Reason::kZeroStamp, "wrench '%s': header.stamp is 0", topic);
+  if (w.header.frame_id.empty()) return reject(Reason::kEmptyFrame, "wrench '%s': header.frame_id is empty", topic);
+  const double raw[6] = {w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z,
+                         w.wrench.force.x,  w.wrench.force.y,  w.wrench.force.z};
+  static const char *const kComp[6] = {"torque.x", "torque.y", "torque.z", "force.x", "force.y", "force.z"};
+  for (int c = 0; c < 6; c++)
+    if (!std::isfinite(raw[c])) return reject(Reason::kNonFinite, "wrench '%s': %s is %g", topic, kComp[c], raw[c]);
+  const int link = jk_model_link(model_.get(), w.header.frame_id.c_str());
+  if (link < 0 && (!R || !p))
+    return reject(Reason::kUnknownFrame,
+                  "wrench '%s': frame_id '%s' is neither a URDF link nor transformable by tf to '%s' at %.9f",
+                  topic, w.header.frame_id.c_str(), root_frame(), t.toSec());
+  if (in.size > 0) {
+    const ros::Time &newest = in.ring[(in.head - 1 + kWrenchCapacity) % kWrenchCapacity].stamp;
+    if (t <= newest)
+      return t == newest ? reject(Reason::kDuplicateStamp, "wrench '%s': stamp %.9f repeats the previous one", topic,
+                                  t.toSec())
+                         : reject(Reason::kOutOfOrder, "wrench '%s': stamp %.9f is %.6f s before the previous one",
+                                  topic, t.toSec(), (newest - t).toSec());
+  }
+  WrenchSample &s = in.ring[in.head];
+  s.stamp = t;
+  s.link = link;
+  if (link >= 0)
+    for (int c = 0; c < 6; c++) s.w[c] = raw[c];
+  else
+    frame_to_world(R, p, raw, s.w);
+  in.head = (in.head + 1) % kWrenchCapacity;
+  if (in.size < kWrenchCapacity) in.size++;
+  const Reason r = release(now, false);
+  return r != Reason::kNone ? r : event;
+}
+
+}  // namespace jk

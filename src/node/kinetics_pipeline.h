@@ -1,0 +1,255 @@
+// The node's processing, without ROS communication: joint states and wrench
+// samples in, preallocated output messages filled out (the robot_state_publisher
+// split: this class has no subscribers, publishers or tf; KineticsNode feeds it).
+//
+// Per joint state (fixed base, every moving joint one-dof):
+//   validate -> positions through the causal low-pass (optional) -> velocities
+//   (JointState.velocity when present, same length and finite, through the same
+//   low-pass; else the causal differentiator of the filtered positions) ->
+//   accelerations (causal differentiator of the velocities) -> each wrench
+//   input aligned at the stamp, in the world (root link) frame about its
+//   origin, through the same low-pass -> inverse dynamics, its split, reaction
+//   wrenches, powers, induced accelerations, markers.
+//
+// Timing and delay. The sample interval h is 1 / sample_rate_hz, or (when that
+// is 0) the interval between the first two joint states after every start or
+// restart. A restart (filters at rest at the current sample) happens after a
+// clock jump back, a watchdog reset, and a timing break: an interval outside
+// 0.5 h .. 1.5 h (missing samples are counted as drops). The first sample after
+// a (re)start is output with zero derivatives.
+// The differentiator (jk_causal_diff_step) has no delay for signals up to
+// quadratic in time. The low-pass (cutoff_hz > 0) delays positions,
+// velocities and wrenches alike by its low-frequency group delay
+//   delay = h / (2 tan(pi fc h) sin(pi / (2 order)))  seconds
+// (37.5 ms for 6 Hz, order 2, at 1 kHz; delay_seconds() returns it). The
+// outputs are therefore stamped input stamp - delay: the time the values refer
+// to. Without low-pass the delay is 0 and the stamp is the input stamp.
+//
+// Wrench alignment. Each input keeps the last kWrenchCapacity samples. At a
+// joint-state stamp t, samples within wrench_max_age of t are candidates: the
+// two that bracket t are interpolated linearly (if both are in the same frame),
+// otherwise the nearest candidate is taken as it is. No candidate = stale:
+// "zero" treats the input as no contact, "skip" publishes nothing for that
+// joint state. With wrench_wait > 0 a joint state for which some input has no
+// sample at or after t yet is held (FIFO of kHeldCapacity) until every input
+// has one or it has waited wrench_wait (ROS time since its arrival).
+//
+// No heap allocation in on_joint_state / on_wrench / poll once the joint name
+// list has been resolved (the first message, or a changed name list).
+#ifndef JOINT_KINETICS_KINETICS_PIPELINE_H
+#define JOINT_KINETICS_KINETICS_PIPELINE_H
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include <geometry_msgs/WrenchStamped.h>
+#include <joint_kinetics/InducedAccelerations.h>
+#include <joint_kinetics/JointKinetics.h>
+#include <joint_kinetics/JointPowers.h>
+#include <ros/time.h>
+#include <sensor_msgs/JointState.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "jk/dynamics.h"
+#include "jk/filter.h"
+#include "joint_kinetics/urdf_model.h"
+
+namespace jk {
+
+struct WrenchInputConfig {
+  std::string topic;  // the WrenchStamped topic (names the induced-acceleration source)
+  std::string link;   // URDF link the wrench acts on (by the environment)
+};
+
+struct PipelineConfig {
+  std::array<double, 3> gravity{{0.0, 0.0, -9.81}};  // world (root link) frame, m/s^2
+  double cutoff_hz = 0.0;       // causal Butterworth cutoff; 0 = no low-pass
+  int filter_order = 2;         // 1..JK_BUTTER_MAX_ORDER
+  double sample_rate_hz = 0.0;  // 0 = from the first interval after a (re)start
+  double wrench_max_age = 0.05; // s: candidates lie within this of the stamp
+  bool stale_skip = false;      // stale wrench: false "zero", true "skip"
+  double wrench_wait = 0.0;     // s of ROS time a joint state may wait for wrenches
+  bool publish_induced = false; // fill InducedAccelerations
+  double marker_scale = 0.01;   // marker length per unit effort, m/(N*m) (m/N)
+  std::vector<WrenchInputConfig> wrenches;
+};
+
+// Why a message was not used, or what happened to the stream.
+enum class Reason {
+  kNone = 0,
+  kNoClock,        // ROS time is 0 (use_sim_time and /clock not running yet)
+  kZeroStamp,      // header.stamp is 0
+  kEmptyPosition,  // JointState.position is empty
+  kLengthMismatch, // len(name) != len(position)
+  kDuplicateName,  // a joint name appears twice
+  kMissingJoint,   // a moving URDF joint is not in the message
+  kNonFinite,      // NaN or Inf in a value that is used
+  kDuplicateStamp, // same stamp as the previous message of that input
+  kOutOfOrder,     // stamp earlier than the previous message of that input
+  kEmptyFrame,     // wrench header.frame_id is empty
+  kUnknownFrame,   // wrench frame is neither a URDF link nor transformable by tf
+  kStaleWrench,    // an input had no sample within wrench_max_age (policy "skip")
+  kFilterDesign,   // cutoff_hz / filter_order impossible at the sample rate
+  kClockJump,      // ROS time went back: everything restarted (not a rejection)
+  kTimingBreak,    // interval outside 0.5 h .. 1.5 h: restart (not a rejection)
+  kHeldOverflow,   // held-joint-state queue full: oldest released early
+  kExtraNames,     // names not in the URDF, ignored (once per name list)
+  kCount
+};
+const char *reason_name(Reason r);
+
+// Receives every computed sample (the node publishes, the tests inspect).
+class OutputSink {
+ public:
+  virtual ~OutputSink() = default;
+  virtual void on_output() = 0;
+};
+
+class KineticsPipeline {
+ public:
+  static constexpr int kWrenchCapacity = 512;  // samples per input: 0.5 s at 1 kHz
+  static constexpr int kHeldCapacity = 64;     // joint states waiting for wrenches
+
+  // Takes ownership of the model (fixed base; every moving joint one-dof).
+  // Throws UrdfError (unknown wrench link, unsupported joint) or
+  // std::invalid_argument (a parameter out of range), naming it.
+  KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink);
+  ~KineticsPipeline();
+  KineticsPipeline(const KineticsPipeline &) = delete;
+  KineticsPipeline &operator=(const KineticsPipeline &) = delete;
+
+  // One joint state received at ROS time now. Returns the reason it was
+  // rejected, or an event (kClockJump, kTimingBreak, kExtraNames,
+  // kHeldOverflow) with the sample still used, or kNone. Zero or more outputs
+  // are delivered to the sink before it returns.
+  Reason on_joint_state(const sensor_msgs::JointState &js, const ros::Time &now);
+
+  // Is frame a URDF link (then on_wrench resolves it with the model)?
+  bool is_link(const std::string &frame) const;
+
+  // One sample of wrench input `input` (index into cfg.wrenches). If its
+  // frame_id is not a URDF link, R (row-major 3x3) and p give the frame's pose
+  // in the root link frame at the sample's stamp (from tf); NULL if tf could
+  // not provide it (-> kUnknownFrame). May release held joint states.
+  Reason on_wrench(int input, const geometry_msgs::WrenchStamped &w,
+                   const ros::Time &now, const double *R, const double *p);
+
+  // Releases held joint states whose wait has expired (call periodically
+  // when wrench_wait > 0).
+  void poll(const ros::Time &now);
+
+  // Drops every held sample and history; the next joint state starts afresh.
+  void reset();
+
+  // Message of the last non-kNone return ("" before any).
+  const char *message() const { return msg_; }
+  long count(Reason r) const { return counts_[static_cast<int>(r)]; }
+  long outputs() const { return outputs_; }
+  long drops() const { return drops_; }          // joint states missing in timing breaks
+  long stale(int input) const { return inputs_[input].stale; }
+  double delay_seconds() const { return delay_; }
+  double sample_interval() const { return h_; }  // s, 0 until known
+  const jk_model &model() const { return *model_; }
+  // The root link: the world frame (fixed base); tf lookups target it.
+  const char *root_frame() const { return model_->link_name[model_->body_link[0]]; }
+
+  // The outputs of the last sample (valid inside OutputSink::on_output and
+  // until the next call).
+  const sensor_msgs::JointState &efforts() const { return efforts_; }
+  const joint_kinetics::JointPowers &powers() const { return powers_; }
+  const joint_kinetics::JointKinetics &kinetics() const { return kinetics_; }
+  const joint_kinetics::InducedAccelerations &induced() const { return induced_; }
+  const std::vector<geometry_msgs::WrenchStamped> &reactions() const { return reactions_; }
+  const visualization_msgs::MarkerArray &markers() const { return markers_; }
+  // Names of the moving joints in output order (model order).
+  const std::vector<std::string> &joint_names() const { return names_; }
+
+ private:
+  struct WrenchSample {
+    ros::Time stamp;
+    int link;      // URDF link of the frame, or -1: already world [n_O; f]
+    double w[6];   // [moment; force]
+  };
+  struct WrenchInput {
+    int link = -1;  // link it acts on
+    int body = -1;
+    std::vector<WrenchSample> ring;  // kWrenchCapacity
+    int head = 0, size = 0;          // newest at (head - 1)
+    long stale = 0;
+    jk_butter_state filt[6];
+    bool filt_ready = false;
+  };
+  struct Held {
+    ros::Time stamp, arrival;
+    bool has_qd;
+  };
+
+  Reason reject(Reason r, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+  bool names_changed(const sensor_msgs::JointState &js) const;
+  Reason resolve_names(const sensor_msgs::JointState &js);
+  bool inputs_ready(const ros::Time &t) const;
+  Reason release(const ros::Time &now, bool force_one);
+  Reason process(int slot);
+  Reason compute(const ros::Time &t, const double *q_raw);
+  void fill(const ros::Time &stamp);
+  bool align(int input, const ros::Time &t, double w_world[6]);
+  void to_world(const WrenchSample &s, double w_world[6]) const;
+  void restart();
+  bool design(double h);
+
+  ModelPtr model_;
+  jk_data *data_ = nullptr;
+  PipelineConfig cfg_;
+  OutputSink *sink_;
+  int nv_;
+  std::vector<std::string> names_;      // moving joints, model order
+  std::vector<int> body_of_;            // per output joint: body index
+
+  // name resolution: current message layout
+  std::vector<std::string> msg_names_;  // the name list last resolved
+  std::vector<int> msg_index_;          // per output joint: index in the message
+  bool resolved_ = false;
+
+  // timing and filters
+  ros::Time last_stamp_, last_now_;
+  bool have_last_ = false;
+  int nsamples_ = 0;  // since the last (re)start
+  double h_ = 0.0, delay_ = 0.0;
+  bool filter_on_ = false, design_failed_ = false;
+  jk_butter bw_{};
+  std::vector<jk_butter_state> fq_, fv_;  // per joint: position / velocity low-pass
+  std::vector<jk_causal_diff> dq_, dv_;   // per joint: q -> qd, qd -> qdd
+  std::vector<double> first_q_, first_qd_;
+  bool first_has_qd_ = false, prev_has_qd_ = false;
+  ros::Time prev_t_;  // stamp of the previous processed sample
+
+  // held joint states (ring of kHeldCapacity), values in model order
+  std::vector<Held> held_;
+  std::vector<double> held_q_, held_qd_;  // kHeldCapacity x nv
+  int held_head_ = 0, held_size_ = 0;
+
+  std::vector<WrenchInput> inputs_;
+
+  // work arrays (model sized)
+  std::vector<double> q_, qd_, qdd_, tau_, grav_, cor_, ext_, inert_, zero_,
+      fext_, wf_, induced_out_, power_;
+  std::vector<double> wworld_;  // per input [n_O; f] in the world, about its origin
+  std::vector<int> wbody_;
+
+  // outputs
+  sensor_msgs::JointState efforts_;
+  joint_kinetics::JointPowers powers_;
+  joint_kinetics::JointKinetics kinetics_;
+  joint_kinetics::InducedAccelerations induced_;
+  std::vector<geometry_msgs::WrenchStamped> reactions_;
+  visualization_msgs::MarkerArray markers_;
+
+  long counts_[static_cast<int>(Reason::kCount)] = {};
+  long outputs_ = 0, drops_ = 0;
+  char msg_[512] = "";
+};
+
+}  // namespace jk
+
+#endif

@@ -1,0 +1,21 @@
+// joint_kinetics_node: joint states and wrenches in, efforts, powers, loads
+// out (see config/kinetics.yaml and the README). Exit status 1 with a FATAL
+// message naming the problem when robot_description or a parameter is bad.
+#include <exception>
+
+#include <ros/ros.h>
+
+#include "kinetics_node.h"
+
+int main(int argc, char **argv) {
+  ros::init(argc, argv, "joint_kinetics_node");
+  ros::NodeHandle nh, pnh("~");
+  try {
+    jk::KineticsNode node(nh, pnh);
+    ros::spin();
+  } catch (const std::exception &e) {
+    ROS_FATAL("joint_kinetics_node: %s", e.what());
+    return 1;
+  }
+  return 0;
+}
