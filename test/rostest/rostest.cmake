@@ -1,0 +1,59 @@
+# rostest cases for joint_kinetics_node (included from the testing block of
+# the top-level CMakeLists.txt). Each case is a .test file in test/rostest/
+# and one test program; ctest runs it through run_rostest.py, which runs
+# rostest (its own master on a free port), fails when any test fails, and
+# leaves the program's JUnit XML in test_results/ beside the gtests' XML.
+# catkin's add_rostest is not used: its run_tests target exits 0 when a test
+# fails, and its results go to test_results/joint_kinetics/ together with
+# rostest's summary XML, where scripts/test_summary.py does not look.
+find_package(roscpp REQUIRED)
+find_package(tf2_ros REQUIRED)
+
+set(JK_ROSTEST_WARNINGS -Wall -Wextra)
+if(JK_WERROR)
+  list(APPEND JK_ROSTEST_WARNINGS -Werror)
+endif()
+
+add_library(jk_rostest_util STATIC test/rostest/rostest_util.cpp test/rostest/rostest_main.cpp)
+target_include_directories(jk_rostest_util PUBLIC test/rostest)
+target_include_directories(jk_rostest_util SYSTEM PUBLIC ${roscpp_INCLUDE_DIRS})
+target_link_libraries(jk_rostest_util PUBLIC jk_adapter ${roscpp_LIBRARIES} GTest::gtest pthread)
+target_compile_options(jk_rostest_util PRIVATE ${JK_ROSTEST_WARNINGS})
+
+# A test program test/rostest/<name>.cpp, built into the devel space, where
+# rostest finds it by package and type.
+function(jk_rostest_program name)
+  add_executable(${name} test/rostest/${name}.cpp ${ARGN})
+  target_link_libraries(${name} jk_rostest_util)
+  target_compile_options(${name} PRIVATE ${JK_ROSTEST_WARNINGS})
+endfunction()
+
+# A case: rostest_<case>.test, run with the devel space's environment.
+function(jk_rostest case)
+  add_test(NAME rostest_${case}
+    COMMAND ${CATKIN_DEVEL_PREFIX}/env.sh /usr/bin/python3
+            ${CMAKE_CURRENT_SOURCE_DIR}/test/rostest/run_rostest.py
+            ${CMAKE_CURRENT_SOURCE_DIR}/test/rostest/rostest_${case}.test
+            ${CMAKE_BINARY_DIR}/test_results)
+  # logs and rospack's cache in the build tree; the cases' own time-limit is 45 s
+  set_tests_properties(rostest_${case} PROPERTIES TIMEOUT 90
+    ENVIRONMENT "ROS_HOME=${CMAKE_BINARY_DIR}/ros_home;PATH=/usr/bin:$ENV{PATH}")
+endfunction()
+
+jk_rostest_program(test_static src/tools/kdl_model.cpp)
+target_include_directories(test_static PRIVATE src/tools)
+target_include_directories(test_static SYSTEM PRIVATE ${orocos_kdl_INCLUDE_DIRS} ${tf2_ros_INCLUDE_DIRS})
+target_link_libraries(test_static ${orocos_kdl_LIBRARIES} ${catkin_LIBRARIES} ${tf2_ros_LIBRARIES})
+jk_rostest_program(test_stream)
+add_dependencies(test_stream ${PROJECT_NAME}_generate_messages_cpp)
+target_include_directories(test_stream SYSTEM PRIVATE ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+jk_rostest_program(test_bad_joint_states)
+jk_rostest_program(test_bad_wrench)
+
+jk_rostest(static)
+jk_rostest(stream_velocity)
+jk_rostest(stream_position)
+jk_rostest(bad_joint_states)
+jk_rostest(bad_wrench_zero)
+jk_rostest(bad_wrench_skip)
+jk_rostest(robot_description)

@@ -1,0 +1,144 @@
+// rostest case a (rostest_static.test): a static pose of arm7 with two
+// external wrenches, one expressed in a URDF link frame (resolved by the node
+// with the model's kinematics) and one in a tf2 frame published as a static
+// transform (a force plate). The published efforts must equal both
+//   - the C core's: jk_rnea with the wrenches mapped by jk_wrench_world, and
+//   - Orocos KDL's: TreeIdSolver_RNE with the wrenches moved onto their
+//     segments by KDL's own forward kinematics and Frame * Wrench,
+// within 1e-9 relative. The node does the same double-precision recursions
+// as the core (and KDL in another order), so the difference is rounding
+// (~1e-15 of the largest term, see test/test_kdl.cpp); a wrong frame, point
+// or sign shows up at O(1).
+//
+// The node runs with stale_wrench "skip" and a huge wrench_max_age: until
+// both wrench inputs have a usable sample (the tf frame needs /tf_static to
+// have arrived) it publishes nothing, so every output it does publish must
+// carry both wrenches, and the test checks every one.
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <kdl/treefksolverpos_recursive.hpp>
+#include <kdl/treeidsolver_recursive_newton_euler.hpp>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include "kdl_model.h"
+#include "rostest_util.h"
+
+namespace {
+
+constexpr double kRelTol = 1e-9;
+constexpr size_t kOutputs = 5;  // outputs checked
+
+// the wrenches as the sensors report them: [n; f] in their frame about its origin
+const double kToolN[3] = {0.3, -0.7, 0.2}, kToolF[3] = {5.0, -3.0, 8.0};
+const double kPlateN[3] = {1.5, -2.0, 0.5}, kPlateF[3] = {10.0, 20.0, 150.0};
+const std::string kToolFrame = "forearm";  // a URDF link other than the loaded one
+const std::string kPlateFrame = "force_plate";
+// the plate's pose in the root link frame
+const double kPlateRpy[3] = {0.1, -0.2, 0.7}, kPlateXyz[3] = {0.4, -0.2, -0.9};
+
+geometry_msgs::TransformStamped plate_transform(const std::string &root) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = ros::Time::now();
+  t.header.frame_id = root;
+  t.child_frame_id = kPlateFrame;
+  t.transform.translation.x = kPlateXyz[0];
+  t.transform.translation.y = kPlateXyz[1];
+  t.transform.translation.z = kPlateXyz[2];
+  KDL::Rotation::RPY(kPlateRpy[0], kPlateRpy[1], kPlateRpy[2])
+      .GetQuaternion(t.transform.rotation.x, t.transform.rotation.y, t.transform.rotation.z,
+                     t.transform.rotation.w);
+  return t;
+}
+
+// KDL's efforts, in our velocity-coordinate order.
+std::vector<double> kdl_efforts(const jk::KdlModel &km, const std::vector<double> &q,
+                                const std::string &tool_link, const std::string &plate_link) {
+  KDL::JntArray kq = km.to_tree(q.data()), zero(km.nj()), tau(km.nj());
+  KDL::TreeFkSolverPos_recursive fk(km.tree());
+  KDL::Frame tool_frame, tool_link_frame, plate_link_frame;
+  EXPECT_GE(fk.JntToCart(kq, tool_frame, kToolFrame), 0);
+  EXPECT_GE(fk.JntToCart(kq, tool_link_frame, tool_link), 0);
+  EXPECT_GE(fk.JntToCart(kq, plate_link_frame, plate_link), 0);
+  const KDL::Frame plate(KDL::Rotation::RPY(kPlateRpy[0], kPlateRpy[1], kPlateRpy[2]),
+                         KDL::Vector(kPlateXyz[0], kPlateXyz[1], kPlateXyz[2]));
+  // Frame * Wrench re-expresses a wrench in the parent frame about its origin
+  const KDL::Wrench tool(KDL::Vector(kToolF[0], kToolF[1], kToolF[2]),
+                         KDL::Vector(kToolN[0], kToolN[1], kToolN[2]));
+  const KDL::Wrench plate_w(KDL::Vector(kPlateF[0], kPlateF[1], kPlateF[2]),
+                            KDL::Vector(kPlateN[0], kPlateN[1], kPlateN[2]));
+  KDL::WrenchMap wrenches;
+  wrenches[tool_link] = tool_link_frame.Inverse() * (tool_frame * tool);
+  wrenches[plate_link] = plate_link_frame.Inverse() * (plate * plate_w);
+  const jk_model *m = km.model();
+  KDL::TreeIdSolver_RNE solver(km.tree(), KDL::Vector(m->gravity[0], m->gravity[1], m->gravity[2]));
+  EXPECT_GE(solver.CartToJnt(kq, zero, zero, wrenches, tau), 0);
+  std::vector<double> out(m->nv);
+  km.from_tree(tau, out.data());
+  return out;
+}
+
+TEST(StaticPose, TwoWrenchesMatchCoreAndKdl) {
+  jkr::Rig rig;
+  const jkr::Reference &ref = rig.ref;
+  const std::string urdf = jkr::robot_description();
+  const std::vector<jkr::WrenchInput> inputs = jkr::wrench_inputs("/joint_kinetics");
+  ASSERT_EQ(inputs.size(), 2u) << "rostest_static.test configures two wrench inputs";
+  const jkr::WrenchInput &tool = inputs[0], &plate = inputs[1];
+
+  // the force plate's pose, latched on /tf_static before any wrench is sent
+  tf2_ros::StaticTransformBroadcaster tf_static;
+  tf_static.sendTransform(plate_transform(ref.root_link()));
+
+  const std::vector<double> q = jkr::fixed_random(7, ref.nv(), 1.2), zero(ref.nv(), 0.0);
+  // reference 1: the C core
+  std::vector<double> fext = ref.no_wrench();
+  double R[9], p[3];
+  ref.link_pose(q, ref.link(kToolFrame), R, p);
+  ref.add_wrench(ref.link(tool.link), R, p, kToolN, kToolF, fext);
+  jkr::rpy_matrix(kPlateRpy[0], kPlateRpy[1], kPlateRpy[2], R);
+  ref.add_wrench(ref.link(plate.link), R, kPlateXyz, kPlateN, kPlateF, fext);
+  const std::vector<double> core = ref.efforts(q, zero, zero, fext);
+  // reference 2: KDL
+  jk::KdlModel km(ref.model(), jk::kdl_tree_from_urdf_string(urdf));
+  const std::vector<double> kdl = kdl_efforts(km, q, tool.link, plate.link);
+  // the references agree with each other, and the wrenches matter
+  const std::vector<double> unloaded = ref.efforts(q, zero, zero);
+  for (int j = 0; j < ref.nv(); j++) {
+    EXPECT_NEAR(core[j], kdl[j], kRelTol * std::max(1.0, std::fabs(kdl[j]))) << ref.joints()[j];
+  }
+  double wrench_effect = 0;
+  for (int j = 0; j < ref.nv(); j++) wrench_effect = std::max(wrench_effect, std::fabs(core[j] - unloaded[j]));
+  ASSERT_GT(wrench_effect, 1.0) << "the wrenches must change the efforts for this test to mean anything";
+
+  jkr::Outbox<geometry_msgs::WrenchStamped> tool_pub(rig.nh, tool.topic), plate_pub(rig.nh, plate.topic);
+  ASSERT_TRUE(rig.connect(20.0)) << "the node did not subscribe to joint_states";
+  ASSERT_TRUE(tool_pub.wait_subscriber(20.0)) << "the node did not subscribe to " << tool.topic;
+  ASSERT_TRUE(plate_pub.wait_subscriber(20.0)) << "the node did not subscribe to " << plate.topic;
+
+  // 100 Hz stamps; the wrenches carry the joint state's stamp and go first
+  auto send = [&] {
+    const ros::Time t = rig.next_stamp(0.01);
+    tool_pub.publish(jkr::wrench(kToolFrame, t, kToolN, kToolF));
+    plate_pub.publish(jkr::wrench(kPlateFrame, t, kPlateN, kPlateF));
+    rig.states.publish(jkr::joint_state(ref.joints(), q, zero, t));
+  };
+  ASSERT_TRUE(jkr::send_until(rig.efforts, kOutputs, send, 20.0)) << "too few joint_efforts within 20 s";
+  const std::vector<sensor_msgs::JointState> out = rig.efforts.messages();
+  for (size_t i = 0; i < out.size(); i++) {
+    const std::string what = "output " + std::to_string(i);
+    jkr::expect_efforts(out[i], ref, core, kRelTol, what + " vs C core");
+    jkr::expect_efforts(out[i], ref, kdl, kRelTol, what + " vs KDL");
+    ASSERT_EQ(out[i].position.size(), q.size()) << what;
+    ASSERT_EQ(out[i].velocity.size(), q.size()) << what;
+    for (size_t j = 0; j < q.size(); j++) {
+      EXPECT_EQ(out[i].position[j], q[j]) << what << ": position echo of " << out[i].name[j];
+      EXPECT_EQ(out[i].velocity[j], 0.0) << what << ": velocity of " << out[i].name[j];
+    }
+  }
+}
+
+}  // namespace
