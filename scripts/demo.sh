@@ -11,7 +11,7 @@ scripts/build.sh build
 export PATH=/usr/bin:$PATH
 # catkin's setup scripts read unset variables
 set +u
-source build/devel/setup.bash
+source devel/setup.bash
 set -u
 mkdir -p out
 rosrun joint_kinetics jk_analyze --urdf urdf/leg3.urdf \

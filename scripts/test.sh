@@ -8,13 +8,13 @@ cd "$(dirname "$0")/.."
 scripts/deps.sh || exit 1
 export PATH=/usr/bin:$PATH
 status=0
-rm -rf build/test_results build-asan/test_results
+rm -rf build/test_results build/asan/test_results
 scripts/build.sh build -DJK_WERROR=ON || exit 1
 ctest --test-dir build --output-on-failure -j2 || status=1
-# sanitizers: everything but the allocation counter (it replaces malloc,
+# sanitizers: everything but the allocation counters (they replace malloc,
 # which ASan owns)
-scripts/build.sh build-asan -DJK_SANITIZE=ON -DJK_WERROR=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo || exit 1
+scripts/build.sh build/asan -DJK_SANITIZE=ON -DJK_WERROR=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo || exit 1
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --test-dir build-asan --output-on-failure -j2 -E '^test_alloc$' || status=1
-/usr/bin/python3 scripts/test_summary.py build/test_results build-asan/test_results || status=1
+  ctest --test-dir build/asan --output-on-failure -j2 -E '^(test_alloc|test_kinetics_pipeline_alloc)$' || status=1
+/usr/bin/python3 scripts/test_summary.py build/test_results build/asan/test_results || status=1
 exit $status
