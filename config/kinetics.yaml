@@ -27,13 +27,19 @@ cutoff_hz: 0.0
 # Order of that Butterworth (1..16).
 filter_order: 2
 
-# Joint-state sample rate (Hz) for the filter and the differentiators.
-# 0 = the interval between the first two joint states after every (re)start.
-# Velocities (when JointState.velocity is absent, of the wrong length or not
-# finite) and accelerations come from the causal three-point differentiator
-# (1.5 x_k - 2 x_k-1 + 0.5 x_k-2) / h: no delay for motion up to quadratic in
-# time. An interval outside 0.5..1.5 of the sample interval restarts the
-# filters (derivatives from rest); missing samples are counted as drops.
+# Joint-state sample rate (Hz), the design rate of the low-pass. 0 = the
+# median of the first 16 intervals after every start, clock jump back or
+# watchdog stop (bursts and pauses of a jittery stream do not fool it).
+# Meanwhile outputs flow without low-pass; with it, nothing is published for
+# those 16 intervals (the filter needs its rate), then the kept samples are
+# replayed through it. Velocities (when JointState.velocity is absent, of the
+# wrong length or not finite: then warned and counted) and accelerations come
+# from the causal three-point differentiator of the parabola through the last
+# three samples: without low-pass over the actual stamp differences (exact
+# for motion up to quadratic in time whatever the jitter), with it over the
+# filter's uniform step. Jitter never restarts anything: only an interval
+# above 10 sample intervals does (derivatives from rest, warned, counted as
+# a timing break); intervals above 2 count the missing samples as drops.
 sample_rate_hz: 0.0
 
 # A wrench input with no sample within this many seconds of a joint-state

@@ -4,11 +4,13 @@
 // published correction factor.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <climits>
 #include <cmath>
 #include <complex>
 #include <cstring>
 #include <limits>
+#include <random>
 #include <vector>
 
 #include "jk/filter.h"
@@ -577,6 +579,74 @@ TEST(CausalDiff, ResetRejectsBadArguments) {
   EXPECT_EQ(jk_causal_diff_reset(&d, 0.1, kNan), JK_E_NONFINITE);
   EXPECT_EQ(std::memcmp(&d, &before, sizeof d), 0) << "changed on error";
   EXPECT_EQ(jk_causal_diff_reset(nullptr, 0.1, 1.0), JK_E_ARG);
+}
+
+// Steps drawn from 0.05 h .. 3 h (bursts and gaps of a jittery network
+// stream). Oracle: the analytic derivative. From the second step after the
+// reset all three samples are real, so a quadratic is differentiated exactly
+// (rounding: ~1e-16 |x| / min step ~ 1e-11 relative here).
+TEST(CausalVDiff, ExactForQuadraticsWithAnySteps) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> step(0.05e-3, 3e-3);
+  auto x = [](double t) { return 0.4 + 1.5 * t - 7.0 * t * t; };
+  double t = 0.0;
+  jk_causal_vdiff d;
+  ASSERT_EQ(jk_causal_vdiff_reset(&d, x(t)), JK_OK);
+  for (int k = 1; k < 500; k++) {
+    const double dt = step(rng);
+    t += dt;
+    const double dx = jk_causal_vdiff_step(&d, dt, x(t));
+    if (k >= 2) {
+      ASSERT_NEAR(dx, 1.5 - 14.0 * t, 1e-9) << k;
+    }
+  }
+}
+
+// For a cubic the estimate is low by exactly x''' h1 (h1 + h2) / 6 (the
+// documented term is the whole error: the fourth derivative is 0); rounding
+// 1e-9 of the derivative, which is ~3 at t ~ 1.
+TEST(CausalVDiff, CubicErrorIsDocumented) {
+  auto x = [](double t) { return 0.5 * t * t * t; };  // x''' = 3
+  const double steps[] = {0.01, 0.03, 0.002, 0.02, 0.05, 0.001};
+  double t = 1.0, h2 = 0.0;
+  jk_causal_vdiff d;
+  ASSERT_EQ(jk_causal_vdiff_reset(&d, x(t)), JK_OK);
+  for (int k = 0; k < 6; k++) {
+    const double h1 = steps[k];
+    t += h1;
+    const double dx = jk_causal_vdiff_step(&d, h1, x(t));
+    if (k >= 1) {
+      EXPECT_NEAR(1.5 * t * t - dx, 3.0 * h1 * (h1 + h2) / 6.0, 1e-9) << k;
+    }
+    h2 = h1;
+  }
+}
+
+// Uniform steps: the jk_causal_diff formula, written differently (rounding).
+TEST(CausalVDiff, UniformStepsMatchFixedStepDifferentiator) {
+  const double h = 0.004;
+  jk_causal_diff u;
+  jk_causal_vdiff v;
+  ASSERT_EQ(jk_causal_diff_reset(&u, h, 0.3), JK_OK);
+  ASSERT_EQ(jk_causal_vdiff_reset(&v, 0.3), JK_OK);
+  for (int k = 1; k < 200; k++) {
+    const double x = 0.3 + std::sin(0.05 * k) + 0.1 * std::cos(1.3 * k);
+    const double a = jk_causal_diff_step(&u, x), b = jk_causal_vdiff_step(&v, h, x);
+    ASSERT_NEAR(a, b, 1e-12 * std::max(1.0, std::abs(a))) << k;
+  }
+}
+
+TEST(CausalVDiff, ResetStartsWithoutSpikeAndRejectsBadArguments) {
+  jk_causal_vdiff d;
+  ASSERT_EQ(jk_causal_vdiff_reset(&d, 123.456), JK_OK);
+  for (double dt : {0.01, 0.003, 0.02}) {
+    EXPECT_EQ(jk_causal_vdiff_step(&d, dt, 123.456), 0.0);
+  }
+  jk_causal_vdiff before = d;
+  EXPECT_EQ(jk_causal_vdiff_reset(&d, kNan), JK_E_NONFINITE);
+  EXPECT_EQ(jk_causal_vdiff_reset(&d, kInf), JK_E_NONFINITE);
+  EXPECT_EQ(std::memcmp(&d, &before, sizeof d), 0) << "changed on error";
+  EXPECT_EQ(jk_causal_vdiff_reset(nullptr, 1.0), JK_E_ARG);
 }
 
 }  // namespace

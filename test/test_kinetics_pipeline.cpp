@@ -1,11 +1,14 @@
 // KineticsPipeline without a ROS master: efforts against the C core's RNEA
 // fed independently built external forces, every bad input, stale-wrench
-// policies, wrench interpolation, clock jumps, the filter delay, and (built
+// policies, wrench interpolation, clock jumps, the rate estimate, jitter and
+// timing breaks, unusable velocities, the filter delay, and (built
 // with JK_COUNT_ALLOC) no heap allocation per joint state.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -236,12 +239,10 @@ TEST(Pipeline, EveryBadInputIsRejectedWithItsReason) {
   EXPECT_EQ(p.on_wrench(0, wrench(19.9, "hand", kHandWrench), now, nullptr, nullptr), Reason::kOutOfOrder);
   EXPECT_EQ(sink.n, 1) << "a rejected input produced an output";
 
-  // still working afterwards; extra names are ignored with a note, and a
-  // NaN velocity means "differentiate" rather than rejection
+  // still working afterwards; extra names are ignored with a note
   sensor_msgs::JointState js = joint_state(20.01, kPose);
   js.name.push_back("gripper");
   js.position.push_back(0.0);
-  js.velocity.assign(8, NAN);
   EXPECT_EQ(p.on_joint_state(js, now), Reason::kExtraNames);
   EXPECT_NE(std::strstr(p.message(), "gripper"), nullptr) << p.message();
   EXPECT_EQ(sink.n, 2);
@@ -358,16 +359,229 @@ TEST(Pipeline, ClockJumpBackRestartsAtRest) {
   EXPECT_EQ(p.count(Reason::kClockJump), 1);
 }
 
-TEST(Pipeline, TimingBreakCountsDropsAndRestarts) {
+// A jittery 1 kHz stream (rostopic pub, a network): stamps up to 0.45 ms off
+// their slots, bursts 50 us apart and gaps of 5 intervals. Nothing restarts,
+// and the differentiator, which takes the actual steps, gives the exact
+// derivatives of motion quadratic in time. Rounding: positions up to 5 rad
+// (1e-15) over steps down to 50 us, each difference weighted up to 3 / step,
+// give ~6e-11 rad/s on qd and 6e-11 * 3 / 5e-5 ~ 4e-6 rad/s^2 on qdd:
+// tolerances 1e-9 and 1e-5.
+TEST(Pipeline, JitterNeverRestartsAndDerivativesAreExact) {
   CountingSink sink;
-  jk::PipelineConfig cfg;  // sample rate estimated from the first interval
-  jk::KineticsPipeline p(arm(), cfg, &sink);
-  for (double t : {70.0, 70.002, 70.004})
-    ASSERT_EQ(p.on_joint_state(joint_state(t, kPose), ros::Time(t)), Reason::kNone);
-  EXPECT_NEAR(p.sample_interval(), 0.002, 1e-9);
-  EXPECT_EQ(p.on_joint_state(joint_state(70.010, kPose), ros::Time(70.010)), Reason::kTimingBreak);
+  jk::KineticsPipeline p(arm(), jk::PipelineConfig(), &sink);  // rate estimated
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<long> jitter(-450000, 450000);  // ns
+  const ros::Time t0(100.0);
+  auto motion = [&](const ros::Time &t, double *q, double *qd, double *qdd) {
+    const double s = (t - t0).toSec();
+    for (int k = 0; k < 7; k++) {
+      q[k] = kPose[k] + (0.3 + 0.1 * k) * s - 0.8 * s * s;
+      qd[k] = 0.3 + 0.1 * k - 1.6 * s;
+      qdd[k] = -1.6;
+    }
+  };
+  std::vector<double> q(7), qd(7), qdd(7);
+  ros::Time prev;
+  long slot = 0, compared = 0;
+  for (int i = 0; i < 3000; i++) {
+    slot += i % 137 == 136 ? 5 : 1;  // a gap of 5 intervals now and then
+    ros::Time t = t0 + ros::Duration().fromNSec(slot * 1000000 + jitter(rng));
+    if (i % 50 == 49) t = prev + ros::Duration().fromNSec(50000);  // a burst
+    if (t <= prev) t = prev + ros::Duration().fromNSec(50000);
+    prev = t;
+    motion(t, q.data(), qd.data(), qdd.data());
+    ASSERT_EQ(p.on_joint_state(joint_state(t.toSec(), q), t), Reason::kNone) << i << ": " << p.message();
+    ASSERT_EQ(p.efforts().header.stamp, t);
+    if (i < 4) continue;  // the first three samples start from rest
+    for (int k = 0; k < 7; k++) {
+      ASSERT_NEAR(p.efforts().velocity[k], qd[k], 1e-9) << i << " " << kJoints[k];
+      ASSERT_NEAR(p.kinetics().acceleration[k], qdd[k], 1e-5) << i << " " << kJoints[k];
+    }
+    compared++;
+  }
+  EXPECT_EQ(p.count(Reason::kTimingBreak), 0);
+  EXPECT_EQ(sink.n, 3000);
+  EXPECT_EQ(compared, 2996);
+  // the median of 16 differences of slots off by up to 0.45 ms each
+  EXPECT_NEAR(p.sample_interval(), 0.001, 0.0003);
+}
+
+// The median of the first 16 intervals ignores up to 7 outliers; meanwhile
+// (no low-pass) every sample is published with its derivatives, which need
+// no rate: a ramp's velocity is exact from the third sample.
+TEST(Pipeline, RateIsTheMedianOfTheFirstIntervalsAndOutputsFlowMeanwhile) {
+  CountingSink sink;
+  jk::KineticsPipeline p(arm(), jk::PipelineConfig(), &sink);
+  // 16 intervals: 9 of 10 ms, then bursts and pauses
+  const long steps_ms[16] = {10, 1, 10, 25, 10, 2, 10, 40, 10, 1, 10, 10, 30, 3, 10, 60};
+  long ms = 0;
+  for (int i = 0; i <= 16; i++) {
+    if (i > 0) ms += steps_ms[i - 1];
+    const ros::Time t = ros::Time(110.0) + ros::Duration().fromNSec(ms * 1000000);
+    std::vector<double> q = kPose;
+    for (double &x : q) x += 0.2 * ms * 1e-3;
+    ASSERT_EQ(p.on_joint_state(joint_state(t.toSec(), q), t), Reason::kNone) << i << ": " << p.message();
+    ASSERT_EQ(sink.n, i + 1);
+    if (i < 16) {
+      EXPECT_EQ(p.sample_interval(), 0.0) << "estimated early, at " << i;
+    }
+    if (i >= 2) {
+      EXPECT_NEAR(p.efforts().velocity[0], 0.2, 1e-9) << i;
+    }
+  }
+  EXPECT_NEAR(p.sample_interval(), 0.010, 1e-12);
+  EXPECT_EQ(p.count(Reason::kTimingBreak), 0);
+}
+
+// Restarts only on a real break: an interval above 10 h. Drops are counted
+// for intervals above 2 h (3 h: 2 missing), and the rate is kept.
+TEST(Pipeline, OnlyARealBreakRestartsAndDropsAreCounted) {
+  CountingSink sink;
+  jk::KineticsPipeline p(arm(), jk::PipelineConfig(), &sink);
+  long ms = 0;
+  auto send = [&](long step_ms) {
+    ms += step_ms;
+    const ros::Time t = ros::Time(120.0) + ros::Duration().fromNSec(ms * 1000000);
+    std::vector<double> q = kPose;
+    for (double &x : q) x += 0.5 * ms * 1e-3;
+    return p.on_joint_state(joint_state(t.toSec(), q), t);
+  };
+  for (int i = 0; i < 20; i++) ASSERT_EQ(send(i ? 10 : 0), Reason::kNone) << p.message();
+  ASSERT_NEAR(p.sample_interval(), 0.01, 1e-12);
+  EXPECT_EQ(send(30), Reason::kNone) << "3 intervals: not a break";
   EXPECT_EQ(p.drops(), 2);
-  EXPECT_EQ(sink.n, 4);
+  EXPECT_NEAR(p.efforts().velocity[0], 0.5, 1e-9) << "no restart: the ramp's slope";
+  EXPECT_EQ(send(100), Reason::kNone) << "10 intervals: not a break yet";
+  EXPECT_EQ(send(10), Reason::kNone);
+  EXPECT_EQ(send(150), Reason::kTimingBreak);
+  EXPECT_NE(std::strstr(p.message(), "0.150000 s since the previous one (14 missing"), nullptr) << p.message();
+  EXPECT_EQ(p.drops(), 2 + 9 + 14);
+  EXPECT_EQ(p.efforts().velocity[0], 0.0) << "restarted at rest";
+  EXPECT_EQ(p.count(Reason::kTimingBreak), 1);
+  EXPECT_NEAR(p.sample_interval(), 0.01, 1e-12) << "kept across a break";
+  EXPECT_EQ(sink.n, 24);
+}
+
+// With the low-pass and an estimated rate nothing is published until the rate
+// is known (16 intervals); then the kept samples are replayed, so from the
+// 17th sample on the outputs are those of a pipeline told the rate from the
+// start (to rounding: the two intervals may differ by an ulp).
+TEST(Pipeline, LowPassWarmUpReplaysIntoTheDesignedFilter) {
+  CountingSink sa, sb;
+  jk::PipelineConfig ca, cb;
+  ca.cutoff_hz = cb.cutoff_hz = 6.0;
+  cb.sample_rate_hz = 1000.0;
+  jk::KineticsPipeline a(arm(), ca, &sa), b(arm(), cb, &sb);
+  for (int i = 0; i < 400; i++) {
+    const ros::Time t = ros::Time(130.0) + ros::Duration().fromNSec(i * 1000000L);
+    std::vector<double> q = kPose;
+    for (int k = 0; k < 7; k++) q[k] += 0.3 * std::sin(2 * M_PI * 1.5 * i * 1e-3 + k);
+    ASSERT_EQ(a.on_joint_state(joint_state(t.toSec(), q), t), Reason::kNone) << a.message();
+    ASSERT_EQ(b.on_joint_state(joint_state(t.toSec(), q), t), Reason::kNone) << b.message();
+    if (i < 16) {
+      ASSERT_EQ(sa.n, 0) << i;
+      continue;
+    }
+    ASSERT_EQ(sa.n, i - 15);
+    ASSERT_NEAR((a.efforts().header.stamp - b.efforts().header.stamp).toSec(), 0.0, 1.5e-9);
+    for (int k = 0; k < 7; k++) {
+      ASSERT_NEAR(a.efforts().velocity[k], b.efforts().velocity[k], 1e-9) << i;
+      ASSERT_NEAR(a.kinetics().acceleration[k], b.kinetics().acceleration[k], 1e-6) << i;
+      ASSERT_NEAR(a.efforts().effort[k], b.efforts().effort[k], 1e-9 * 30) << i;
+    }
+  }
+  EXPECT_NEAR(a.sample_interval(), 0.001, 1e-15);
+  EXPECT_NEAR(a.delay_seconds(), b.delay_seconds(), 1e-15);
+}
+
+// Low-pass under stamp jitter: the fixed-rate filter's output is
+// differentiated on its uniform grid. For a ramp q = v t sampled at t_k =
+// k h + e_k the filter sees v k h + v e_k, so (the chain being linear) the
+// velocity error is v (g * e)_k, g the impulse response of low-pass then
+// differentiator: at most v ||g||_1 max|e| (computed here from the core's
+// filter and fixed-step differentiator, each tested in test_filter). With the
+// actual steps instead it would be ~v (e_k - e_{k-1}) / h, up to 60 % here.
+TEST(Pipeline, LowPassUnderJitterKeepsTheVelocity) {
+  const double h = 0.001, emax = 0.3e-3, v = 0.4;
+  jk_butter bw;
+  ASSERT_EQ(jk_butter_lowpass(&bw, 2, 6.0, 1.0 / h), JK_OK);
+  jk_butter_state st{};
+  jk_causal_diff d;
+  ASSERT_EQ(jk_causal_diff_reset(&d, h, 0.0), JK_OK);
+  double g1 = 0.0;
+  for (int k = 0; k < 5000; k++) g1 += std::abs(jk_causal_diff_step(&d, jk_butter_step(&bw, &st, k == 0)));
+  const double bound = v * g1 * emax;
+  EXPECT_LT(bound, 0.05 * v) << "the bound must be tight enough to tell the two ways apart";
+
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.sample_rate_hz = 1000.0;
+  cfg.cutoff_hz = 6.0;
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<long> jitter(-300000, 300000);  // ns
+  double worst = 0.0;
+  for (int i = 0; i < 3000; i++) {
+    const ros::Time t = ros::Time(140.0) + ros::Duration().fromNSec(i * 1000000L + jitter(rng));
+    std::vector<double> q = kPose;
+    for (double &x : q) x += v * (t - ros::Time(140.0)).toSec();
+    ASSERT_EQ(p.on_joint_state(joint_state(t.toSec(), q), t), Reason::kNone) << p.message();
+    if (i < 1000) continue;  // 1 s: the start-up transient (time constant 37 ms) is gone
+    for (int k = 0; k < 7; k++) worst = std::max(worst, std::abs(p.efforts().velocity[k] - v));
+  }
+  EXPECT_LE(worst, bound);
+  EXPECT_EQ(p.count(Reason::kTimingBreak), 0);
+}
+
+// "JointState.velocity when present and finite, otherwise differentiated":
+// not a rejection, but each such message is reported (naming the joint or
+// the lengths) and counted, and its outputs are exactly those of the same
+// positions sent without velocities.
+TEST(Pipeline, UnusableVelocityIsDifferentiatedReportedAndCounted) {
+  CountingSink sa, sb;
+  jk::PipelineConfig cfg;
+  cfg.sample_rate_hz = 100.0;
+  jk::KineticsPipeline a(arm(), cfg, &sa), b(arm(), cfg, &sb);
+  for (int i = 0; i < 20; i++) {
+    const double t = 150.0 + 0.01 * i;
+    std::vector<double> q = kPose;
+    for (int k = 0; k < 7; k++) q[k] += 0.3 * std::sin(3.0 * t + k);
+    sensor_msgs::JointState with = joint_state(t, q);
+    with.velocity.assign(7, 1.0);
+    if (i % 2) {
+      with.velocity[3] = NAN;
+    } else {
+      with.velocity.resize(3);
+    }
+    ASSERT_EQ(a.on_joint_state(with, ros::Time(t)), Reason::kBadVelocity) << i;
+    EXPECT_NE(std::strstr(a.message(), i % 2 ? "velocity of 'elbow_flexion' is nan" : "3 velocities for 7 names"),
+              nullptr)
+        << a.message();
+    ASSERT_EQ(b.on_joint_state(joint_state(t, q), ros::Time(t)), Reason::kNone);
+    ASSERT_EQ(sa.n, i + 1) << "the sample is used";
+    for (int k = 0; k < 7; k++) {
+      ASSERT_EQ(a.efforts().velocity[k], b.efforts().velocity[k]) << i;
+      ASSERT_EQ(a.efforts().effort[k], b.efforts().effort[k]) << i;
+    }
+  }
+  EXPECT_EQ(a.count(Reason::kBadVelocity), 20);
+  EXPECT_EQ(b.count(Reason::kBadVelocity), 0);
+  EXPECT_STREQ(jk::reason_name(Reason::kBadVelocity), "unusable velocity");
+}
+
+// The once-per-jump report is not hidden by what happens to the sample.
+TEST(Pipeline, ClockJumpIsReportedBeforeTheSamplesOwnOutcome) {
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.sample_rate_hz = 100.0;
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  ASSERT_EQ(p.on_joint_state(joint_state(160.0, kPose), ros::Time(160.0)), Reason::kNone);
+  sensor_msgs::JointState js = joint_state(159.0, kPose);
+  js.velocity.assign(7, NAN);
+  EXPECT_EQ(p.on_joint_state(js, ros::Time(159.0)), Reason::kClockJump);
+  EXPECT_NE(std::strstr(p.message(), "jumped back by 1.000000 s"), nullptr) << p.message();
+  EXPECT_EQ(p.count(Reason::kBadVelocity), 1);
+  EXPECT_EQ(sink.n, 2);
 }
 
 TEST(Pipeline, LowPassDelayShiftsTheStampAndMatchesARamp) {

@@ -8,7 +8,8 @@
  * - Causal filtering sample by sample for real time (jk_butter_step), and
  *   zero-lag forward-backward filtering of recorded arrays (jk_filtfilt).
  * - Differentiation of recorded signals with non-uniform time stamps
- *   (jk_diff, jk_diff2) and a causal differentiator for real time.
+ *   (jk_diff, jk_diff2) and causal differentiators for real time, for a
+ *   fixed (jk_causal_diff) and for a varying step (jk_causal_vdiff).
  *
  * Units: frequencies in Hz, times in s; signals in any unit, derivatives in
  * that unit per s (per s^2). Nothing here allocates: filters and states are
@@ -187,6 +188,33 @@ int jk_causal_diff_reset(jk_causal_diff *d, double h, double x0);
 /* Takes the newest sample x (finite) and returns the derivative estimate at
  * it (unit of x per s). Real time safe, no checks. */
 double jk_causal_diff_step(jk_causal_diff *d, double x);
+
+/* Causal differentiator for samples at any spacing (jittered stamps): the
+ * slope at the newest sample of the parabola through the last three,
+ *   dx_k = s1 + h1 (s1 - s2) / (h1 + h2),
+ *   s1 = (x_k - x_{k-1}) / h1,  s2 = (x_{k-1} - x_{k-2}) / h2,
+ * h1, h2 the last two steps. Exact for quadratics whatever the steps; on a
+ * smooth signal the estimate is low by x''' h1 (h1 + h2) / 6 + higher order
+ * (exactly that for a cubic); for uniform steps h it is the jk_causal_diff
+ * formula, low by h^2 x'''/3. Steps are passed as differences (s, computed exactly from
+ * integer stamps) so that large absolute times lose no precision. */
+typedef struct jk_causal_vdiff {
+  double x1;  /* previous sample x_{k-1} */
+  double x2;  /* the one before, x_{k-2} */
+  double h2;  /* step from x_{k-2} to x_{k-1}, s; 0 right after a reset */
+} jk_causal_vdiff;
+
+/* Sets the history to a signal that has been constant at x0, so the first
+ * derivatives carry no start-up spike; a constant history has no spacing, so
+ * the first step after a reset takes h2 = h1 (the uniform formula).
+ * Returns JK_OK, JK_E_ARG if d is NULL, JK_E_NONFINITE if x0 is NaN or Inf
+ * (d unchanged on error). */
+int jk_causal_vdiff_reset(jk_causal_vdiff *d, double x0);
+
+/* Takes the newest sample x (finite), dt (s, finite, > 0) after the previous
+ * one, and returns the derivative estimate at it (unit of x per s). Real time
+ * safe, no checks. */
+double jk_causal_vdiff_step(jk_causal_vdiff *d, double dt, double x);
 
 #ifdef __cplusplus
 }

@@ -290,3 +290,26 @@ double jk_causal_diff_step(jk_causal_diff *d, double x) {
   d->x1 = x;
   return dx;
 }
+
+int jk_causal_vdiff_reset(jk_causal_vdiff *d, double x0) {
+  if (!d) {
+    return JK_E_ARG;
+  }
+  if (!isfinite(x0)) {
+    return JK_E_NONFINITE;
+  }
+  d->x1 = x0;
+  d->x2 = x0;
+  d->h2 = 0.0;
+  return JK_OK;
+}
+
+double jk_causal_vdiff_step(jk_causal_vdiff *d, double dt, double x) {
+  double h2 = d->h2 > 0.0 ? d->h2 : dt;
+  double s1 = (x - d->x1) / dt, s2 = (d->x1 - d->x2) / h2;
+  double dx = s1 + dt * (s1 - s2) / (dt + h2);
+  d->x2 = d->x1;
+  d->x1 = x;
+  d->h2 = dt;
+  return dx;
+}

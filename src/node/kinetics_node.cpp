@@ -80,7 +80,8 @@ PipelineConfig read_config(const ros::NodeHandle &pnh) {
 // stale_wrench "zero"; it is counted per input besides)
 bool is_event(Reason r, bool stale_skip) {
   return r == Reason::kClockJump || r == Reason::kTimingBreak || r == Reason::kExtraNames ||
-         r == Reason::kHeldOverflow || (r == Reason::kStaleWrench && !stale_skip);
+         r == Reason::kHeldOverflow || r == Reason::kBadVelocity ||
+         (r == Reason::kStaleWrench && !stale_skip);
 }
 
 }  // namespace
@@ -139,6 +140,9 @@ void KineticsNode::report(Reason r) {
     ROS_ERROR("%s", pipeline_->message());
   else
     ROS_WARN("%s", pipeline_->message());
+  // diagnostic_updater publishes when ROS time reaches its next slot, which a
+  // jump back has moved into the future: publish now, which also resets it
+  if (r == Reason::kClockJump) updater_.force_update();
 }
 
 void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) {
@@ -207,6 +211,7 @@ void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
       ROS_ERROR("joint_kinetics_node: no valid joint state for %.3f s: stopped publishing", idle);
     else
       ROS_WARN("joint_kinetics_node: no valid joint state received yet");
+    updater_.force_update();  // the ERROR now, not at the next diagnostics period
   }
   updater_.update();
 }

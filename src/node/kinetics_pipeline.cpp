@@ -15,7 +15,7 @@ const char *const kReasonNames[] = {
     "length mismatch", "duplicate name", "missing joint",  "non-finite value",
     "duplicate stamp", "out-of-order stamp", "empty frame_id", "unknown frame_id",
     "stale wrench",   "filter design",  "clock jump back", "timing break",
-    "held queue overflow", "extra joint names"};
+    "held queue overflow", "extra joint names", "unusable velocity"};
 static_assert(sizeof(kReasonNames) / sizeof(kReasonNames[0]) ==
                   static_cast<size_t>(Reason::kCount),
               "one name per reason");
@@ -110,8 +110,10 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
   fv_.resize(nv_);
   dq_.resize(nv_);
   dv_.resize(nv_);
-  for (auto *v : {&first_q_, &first_qd_, &q_, &qd_, &qdd_, &tau_, &grav_, &cor_, &ext_,
-                  &inert_, &zero_, &power_})
+  warm_q_.assign((kRateWindow + 1) * nv_, 0.0);
+  warm_qd_.assign((kRateWindow + 1) * nv_, 0.0);
+  warm_has_qd_.assign(kRateWindow + 1, 0);
+  for (auto *v : {&q_, &qd_, &qdd_, &tau_, &grav_, &cor_, &ext_, &inert_, &zero_, &power_})
     v->assign(nv_, 0.0);
   fext_.assign(6 * m->nbody, 0.0);
   wf_.assign(6 * nw, 0.0);
@@ -187,10 +189,6 @@ bool KineticsPipeline::design(double h) {
 
 void KineticsPipeline::restart() {
   nsamples_ = 0;
-  if (cfg_.sample_rate_hz == 0) {
-    h_ = 0.0;
-    delay_ = 0.0;
-  }
   for (auto &in : inputs_) in.filt_ready = false;
 }
 
@@ -199,6 +197,11 @@ void KineticsPipeline::reset() {
   for (auto &in : inputs_) in.head = in.size = 0;
   have_last_ = false;
   restart();
+  // a new stream, perhaps at another rate: estimate again
+  if (cfg_.sample_rate_hz == 0) {
+    h_ = delay_ = 0.0;
+    nintervals_ = 0;
+  }
 }
 
 bool KineticsPipeline::is_link(const std::string &frame) const {
@@ -242,16 +245,32 @@ Reason KineticsPipeline::resolve_names(const sensor_msgs::JointState &js) {
   return Reason::kNone;
 }
 
-Reason KineticsPipeline::on_joint_state(const sensor_msgs::JointState &js, const ros::Time &now) {
-  Reason event = Reason::kNone;
-  if (now.isZero())
-    return reject(Reason::kNoClock, "joint_states: ROS time is 0 (use_sim_time without /clock?): waiting");
-  if (!last_now_.isZero() && now < last_now_) {
+bool KineticsPipeline::clock_jumped(const ros::Time &now) {
+  const bool back = !last_now_.isZero() && now < last_now_;
+  if (back) {
+    jump_ = (last_now_ - now).toSec();
     reset();
-    event = reject(Reason::kClockJump, "ROS time jumped back by %.6f s: filters and alignment restarted",
-                   (last_now_ - now).toSec());
   }
   last_now_ = now;
+  return back;
+}
+
+// A jump is reported last (message and return value) so that the sample's own
+// outcome, counted as usual, cannot hide the once-per-jump warning.
+Reason KineticsPipeline::jump_reported(Reason r, bool jumped) {
+  if (!jumped) return r;
+  return reject(Reason::kClockJump, "ROS time jumped back by %.6f s: filters and alignment restarted", jump_);
+}
+
+Reason KineticsPipeline::on_joint_state(const sensor_msgs::JointState &js, const ros::Time &now) {
+  if (now.isZero())
+    return reject(Reason::kNoClock, "joint_states: ROS time is 0 (use_sim_time without /clock?): waiting");
+  const bool jumped = clock_jumped(now);
+  return jump_reported(accept_joint_state(js, now), jumped);
+}
+
+Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, const ros::Time &now) {
+  Reason event = Reason::kNone;
   if (js.header.stamp.isZero()) return reject(Reason::kZeroStamp, "joint_states: header.stamp is 0");
   if (js.position.empty()) return reject(Reason::kEmptyPosition, "joint_states: position is empty");
   if (js.name.size() != js.position.size())
@@ -269,16 +288,10 @@ Reason KineticsPipeline::on_joint_state(const sensor_msgs::JointState &js, const
   }
   const int slot = (held_head_ + held_size_) % kHeldCapacity;
   double *q = &held_q_[slot * nv_], *qd = &held_qd_[slot * nv_];
-  bool has_qd = js.velocity.size() == js.name.size();
   for (int k = 0; k < nv_; k++) {
-    const int i = msg_index_[k];
-    q[k] = js.position[i];
+    q[k] = js.position[msg_index_[k]];
     if (!std::isfinite(q[k]))
       return reject(Reason::kNonFinite, "joint_states: position of '%s' is %g", names_[k].c_str(), q[k]);
-    if (has_qd) {
-      qd[k] = js.velocity[i];
-      has_qd = std::isfinite(qd[k]);
-    }
   }
   if (have_last_ && js.header.stamp <= last_stamp_)
     return js.header.stamp == last_stamp_
@@ -286,6 +299,22 @@ Reason KineticsPipeline::on_joint_state(const sensor_msgs::JointState &js, const
                         js.header.stamp.toSec())
                : reject(Reason::kOutOfOrder, "joint_states: stamp %.9f is %.6f s before the previous one",
                         js.header.stamp.toSec(), (last_stamp_ - js.header.stamp).toSec());
+  // velocity: used when present, of the names' length and finite; otherwise
+  // differentiated, which is not a rejection but is made visible
+  bool has_qd = !js.velocity.empty();
+  if (has_qd && js.velocity.size() != js.name.size()) {
+    has_qd = false;
+    event = reject(Reason::kBadVelocity, "joint_states: %zu velocities for %zu names: velocities differentiated",
+                   js.velocity.size(), js.name.size());
+  }
+  for (int k = 0; k < nv_ && has_qd; k++) {
+    qd[k] = js.velocity[msg_index_[k]];
+    if (!std::isfinite(qd[k])) {
+      has_qd = false;
+      event = reject(Reason::kBadVelocity, "joint_states: velocity of '%s' is %g: velocities differentiated",
+                     names_[k].c_str(), qd[k]);
+    }
+  }
   have_last_ = true;
   last_stamp_ = js.header.stamp;
   held_[slot] = Held{js.header.stamp, now, has_qd};
@@ -320,74 +349,95 @@ void KineticsPipeline::poll(const ros::Time &now) {
   if (!now.isZero() && now >= last_now_) release(now, false);
 }
 
-Reason KineticsPipeline::process(int slot) {
-  const Held &h = held_[slot];
-  const double *q = &held_q_[slot * nv_], *qd = &held_qd_[slot * nv_];
-  Reason event = Reason::kNone;
-  if (nsamples_ > 0 && h_ > 0) {
-    const double dt = (h.stamp - prev_t_).toSec();
-    if (dt < 0.5 * h_ || dt > 1.5 * h_) {
-      const long missing = std::lround(dt / h_) - 1;
-      if (missing > 0) drops_ += missing;
-      event = reject(Reason::kTimingBreak,
-                     "joint_states: interval %.6f s where %.6f s was expected: derivatives restart from rest",
-                     dt, h_);
-      restart();
+Reason KineticsPipeline::estimate_rate() {
+  // median of the first kRateWindow intervals (even count: the middle two)
+  std::array<double, kRateWindow> v = intervals_;
+  const int mid = kRateWindow / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  const double upper = v[mid];
+  const double lower = *std::max_element(v.begin(), v.begin() + mid);
+  h_ = 0.5 * (lower + upper);
+  if (design(h_)) return Reason::kNone;
+  const double rate = 1.0 / h_;
+  h_ = 0.0;
+  nintervals_ = 0;
+  nsamples_ = 0;
+  return reject(Reason::kFilterDesign,
+                "cutoff_hz %g with filter_order %d is impossible at the estimated %.3f Hz "
+                "(needs cutoff < rate / 2): set sample_rate_hz or cutoff_hz; estimating again",
+                cfg_.cutoff_hz, cfg_.filter_order, rate);
+}
+
+void KineticsPipeline::start_chains(const double *q, const double *qd, bool has_qd) {
+  // at rest at this sample: zero derivatives unless measured
+  for (int k = 0; k < nv_; k++) {
+    q_[k] = q[k];
+    qd_[k] = has_qd ? qd[k] : 0.0;
+    qdd_[k] = 0.0;
+    if (filter_on_) {
+      jk_butter_reset(&bw_, &fq_[k], q_[k]);
+      if (has_qd) jk_butter_reset(&bw_, &fv_[k], qd_[k]);
     }
+    jk_causal_vdiff_reset(&dq_[k], q_[k]);
+    jk_causal_vdiff_reset(&dv_[k], qd_[k]);
   }
-  const double dt = (h.stamp - prev_t_).toSec();
-  prev_t_ = h.stamp;
-  if (nsamples_ == 0) {
-    // first sample after a (re)start: at rest (zero derivatives unless measured)
-    first_has_qd_ = h.has_qd;
-    for (int k = 0; k < nv_; k++) {
-      first_q_[k] = q_[k] = q[k];
-      first_qd_[k] = qd_[k] = h.has_qd ? qd[k] : 0.0;
-      qdd_[k] = 0.0;
-    }
-    nsamples_ = 1;
-    if (design_failed_)
-      return reject(Reason::kFilterDesign, "cutoff_hz %g was impossible at the last estimated rate: "
-                    "estimating again from the next interval", cfg_.cutoff_hz);
-    const Reason r = compute(h.stamp, q);
-    return r != Reason::kNone ? r : event;
-  }
-  if (nsamples_ == 1) {
-    if (h_ == 0) {
-      h_ = dt;
-      design_failed_ = !design(h_);
-      if (design_failed_) {
-        restart();
-        return reject(Reason::kFilterDesign,
-                      "cutoff_hz %g with filter_order %d is impossible at the estimated %.3f Hz "
-                      "(needs cutoff < rate / 2): set sample_rate_hz or cutoff_hz",
-                      cfg_.cutoff_hz, cfg_.filter_order, 1.0 / h_);
-      }
-    }
-    // the chains start in the steady state of the first sample
-    for (int k = 0; k < nv_; k++) {
-      if (filter_on_) {
-        jk_butter_reset(&bw_, &fq_[k], first_q_[k]);
-        if (first_has_qd_) jk_butter_reset(&bw_, &fv_[k], first_qd_[k]);
-      }
-      jk_causal_diff_reset(&dq_[k], h_, first_q_[k]);
-      jk_causal_diff_reset(&dv_[k], h_, first_qd_[k]);
-    }
-    prev_has_qd_ = first_has_qd_;
-  }
+  prev_has_qd_ = has_qd;
+}
+
+void KineticsPipeline::step_chains(double dt, const double *q, const double *qd, bool has_qd) {
   for (int k = 0; k < nv_; k++) {
     const double qf = filter_on_ ? jk_butter_step(&bw_, &fq_[k], q[k]) : q[k];
-    double v = jk_causal_diff_step(&dq_[k], qf);
-    if (h.has_qd) {
+    double v = jk_causal_vdiff_step(&dq_[k], dt, qf);
+    if (has_qd) {
       if (filter_on_ && !prev_has_qd_) jk_butter_reset(&bw_, &fv_[k], qd[k]);
       v = filter_on_ ? jk_butter_step(&bw_, &fv_[k], qd[k]) : qd[k];
     }
     q_[k] = qf;
     qd_[k] = v;
-    qdd_[k] = jk_causal_diff_step(&dv_[k], v);
+    qdd_[k] = jk_causal_vdiff_step(&dv_[k], dt, v);
   }
-  prev_has_qd_ = h.has_qd;
-  nsamples_++;
+  prev_has_qd_ = has_qd;
+}
+
+Reason KineticsPipeline::process(int slot) {
+  const Held &h = held_[slot];
+  const double *q = &held_q_[slot * nv_], *qd = &held_qd_[slot * nv_];
+  Reason event = Reason::kNone;
+  double dt = 0.0;  // s since the previous sample (exact: integer nanoseconds)
+  if (nsamples_ > 0) {
+    dt = (h.stamp - prev_t_).toSec();
+    const long missing = h_ > 0 && dt > 2.0 * h_ ? std::lround(dt / h_) - 1 : 0;
+    drops_ += missing;
+    if (h_ > 0 && dt > kBreakIntervals * h_) {
+      event = reject(Reason::kTimingBreak,
+                     "joint_states: %.6f s since the previous one (%ld missing at %.6f s): "
+                     "derivatives restart from rest", dt, missing, h_);
+      restart();
+    } else if (h_ == 0) {
+      intervals_[nintervals_++] = dt;  // h_ == 0: fewer than kRateWindow so far
+    }
+  }
+  prev_t_ = h.stamp;
+  if (h_ == 0 && filter_on_) {
+    // warm-up with low-pass: keep the sample; at the last one design and replay
+    const int i = nsamples_++;
+    std::copy(q, q + nv_, &warm_q_[i * nv_]);
+    std::copy(qd, qd + nv_, &warm_qd_[i * nv_]);
+    warm_has_qd_[i] = h.has_qd;
+    if (nintervals_ < kRateWindow) return event;
+    const Reason r = estimate_rate();
+    if (r != Reason::kNone) return r;
+    start_chains(&warm_q_[0], &warm_qd_[0], warm_has_qd_[0]);
+    for (int j = 1; j <= i; j++) step_chains(h_, &warm_q_[j * nv_], &warm_qd_[j * nv_], warm_has_qd_[j]);
+  } else {
+    // the low-pass output lives on its uniform grid (header comment)
+    if (nsamples_ == 0)
+      start_chains(q, qd, h.has_qd);
+    else
+      step_chains(filter_on_ ? h_ : dt, q, qd, h.has_qd);
+    nsamples_++;
+    if (h_ == 0 && nintervals_ == kRateWindow) estimate_rate();  // no low-pass: cannot fail
+  }
   const Reason r = compute(h.stamp, q);
   return r != Reason::kNone ? r : event;
 }
@@ -559,17 +609,17 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
 
 Reason KineticsPipeline::on_wrench(int input, const geometry_msgs::WrenchStamped &w, const ros::Time &now,
                                    const double *R, const double *p) {
+  if (now.isZero())
+    return reject(Reason::kNoClock, "wrench '%s': ROS time is 0 (use_sim_time without /clock?): waiting",
+                  cfg_.wrenches[input].topic.c_str());
+  const bool jumped = clock_jumped(now);
+  return jump_reported(accept_wrench(input, w, now, R, p), jumped);
+}
+
+Reason KineticsPipeline::accept_wrench(int input, const geometry_msgs::WrenchStamped &w, const ros::Time &now,
+                                       const double *R, const double *p) {
   WrenchInput &in = inputs_[input];
   const char *topic = cfg_.wrenches[input].topic.c_str();
-  Reason event = Reason::kNone;
-  if (now.isZero())
-    return reject(Reason::kNoClock, "wrench '%s': ROS time is 0 (use_sim_time without /clock?): waiting", topic);
-  if (!last_now_.isZero() && now < last_now_) {
-    reset();
-    event = reject(Reason::kClockJump, "ROS time jumped back by %.6f s: filters and alignment restarted",
-                   (last_now_ - now).toSec());
-  }
-  last_now_ = now;
   const ros::Time &t = w.header.stamp;
   if (t.isZero()) return reject(Reason::kZeroStamp, "wrench '%s': header.stamp is 0", topic);
   if (w.header.frame_id.empty()) return reject(Reason::kEmptyFrame, "wrench '%s': header.frame_id is empty", topic);
@@ -600,8 +650,7 @@ Reason KineticsPipeline::on_wrench(int input, const geometry_msgs::WrenchStamped
     frame_to_world(R, p, raw, s.w);
   in.head = (in.head + 1) % kWrenchCapacity;
   if (in.size < kWrenchCapacity) in.size++;
-  const Reason r = release(now, false);
-  return r != Reason::kNone ? r : event;
+  return release(now, false);
 }
 
 }  // namespace jk

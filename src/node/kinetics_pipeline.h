@@ -11,15 +11,35 @@
 //   origin, through the same low-pass -> inverse dynamics, its split, reaction
 //   wrenches, powers, induced accelerations, markers.
 //
-// Timing and delay. The sample interval h is 1 / sample_rate_hz, or (when that
-// is 0) the interval between the first two joint states after every start or
-// restart. A restart (filters at rest at the current sample) happens after a
-// clock jump back, a watchdog reset, and a timing break: an interval outside
-// 0.5 h .. 1.5 h (missing samples are counted as drops). The first sample after
-// a (re)start is output with zero derivatives.
-// The differentiator (jk_causal_diff_step) has no delay for signals up to
-// quadratic in time. The low-pass (cutoff_hz > 0) delays positions,
-// velocities and wrenches alike by its low-frequency group delay
+// Timing and delay. The nominal sample interval h is 1 / sample_rate_hz, or
+// (when that is 0) the median of the first kRateWindow (16) intervals after
+// every reset (start, clock jump back, watchdog): a median ignores the bursts
+// and pauses of a jittery stream (up to 7 of the 16). Jitter never restarts
+// anything; only a real break does: an interval longer than kBreakIntervals
+// (10) h restarts the chains (filters at rest at the current sample, the
+// first output after it with zero derivatives unless measured), counted as
+// kTimingBreak. An interval above 2 h counts round(dt / h) - 1 dropped joint
+// states (a sample at most h / 2 off its slot is never a drop).
+// Derivatives. Without low-pass the differentiator (jk_causal_vdiff) takes
+// the actual stamp differences: exact for motion up to quadratic in time
+// whatever the jitter, and it needs no h, so during the rate estimate (the
+// warm-up) every sample is published like any other. The low-pass
+// (cutoff_hz > 0) is a fixed-rate Butterworth designed for h: it treats the
+// samples as uniformly spaced, so its output lives on the uniform grid and is
+// differentiated with the uniform step h (differentiating it with the actual
+// steps would turn each stamp error e into a velocity error of ~qd e / h).
+// The effect of jitter on the filtered path is that of the time errors e_k of
+// the samples against the uniform grid: a position error qd e_k at the input,
+// which the low-pass attenuates like noise (white jitter keeps the fraction
+// sqrt(2 ENBW h) of its rms, ENBW = 1.11 fc for order 2: 0.12 at 6 Hz and
+// 1 kHz), and output stamps off by e_k. With the low-pass and
+// an estimated rate nothing is published during the warm-up (16 intervals:
+// 16 ms at 1 kHz, 0.16 s at 100 Hz): the filter cannot run before its rate
+// is known; its samples are kept and replayed through the designed filter, so
+// the first output already has the filter's full history.
+// The differentiator has no delay for signals up to quadratic in time. The
+// low-pass delays positions, velocities and wrenches alike by its
+// low-frequency group delay
 //   delay = h / (2 tan(pi fc h) sin(pi / (2 order)))  seconds
 // (37.5 ms for 6 Hz, order 2, at 1 kHz; delay_seconds() returns it). The
 // outputs are therefore stamped input stamp - delay: the time the values refer
@@ -66,7 +86,7 @@ struct PipelineConfig {
   std::array<double, 3> gravity{{0.0, 0.0, -9.81}};  // world (root link) frame, m/s^2
   double cutoff_hz = 0.0;       // causal Butterworth cutoff; 0 = no low-pass
   int filter_order = 2;         // 1..JK_BUTTER_MAX_ORDER
-  double sample_rate_hz = 0.0;  // 0 = from the first interval after a (re)start
+  double sample_rate_hz = 0.0;  // 0 = median of the first kRateWindow intervals
   double wrench_max_age = 0.05; // s: candidates lie within this of the stamp
   bool stale_skip = false;      // stale wrench: false "zero", true "skip"
   double wrench_wait = 0.0;     // s of ROS time a joint state may wait for wrenches
@@ -92,9 +112,10 @@ enum class Reason {
   kStaleWrench,    // an input had no sample within wrench_max_age (policy "skip")
   kFilterDesign,   // cutoff_hz / filter_order impossible at the sample rate
   kClockJump,      // ROS time went back: everything restarted (not a rejection)
-  kTimingBreak,    // interval outside 0.5 h .. 1.5 h: restart (not a rejection)
+  kTimingBreak,    // interval > kBreakIntervals h: restart (not a rejection)
   kHeldOverflow,   // held-joint-state queue full: oldest released early
   kExtraNames,     // names not in the URDF, ignored (once per name list)
+  kBadVelocity,    // velocity non-finite or of another length: differentiated instead
   kCount
 };
 const char *reason_name(Reason r);
@@ -110,6 +131,8 @@ class KineticsPipeline {
  public:
   static constexpr int kWrenchCapacity = 512;  // samples per input: 0.5 s at 1 kHz
   static constexpr int kHeldCapacity = 64;     // joint states waiting for wrenches
+  static constexpr int kRateWindow = 16;       // intervals whose median is h (estimated)
+  static constexpr int kBreakIntervals = 10;   // a longer interval (in h) restarts
 
   // Takes ownership of the model (fixed base; every moving joint one-dof).
   // Throws UrdfError (unknown wrench link, unsupported joint) or
@@ -121,7 +144,9 @@ class KineticsPipeline {
 
   // One joint state received at ROS time now. Returns the reason it was
   // rejected, or an event (kClockJump, kTimingBreak, kExtraNames,
-  // kHeldOverflow) with the sample still used, or kNone. Zero or more outputs
+  // kHeldOverflow, kBadVelocity) with the sample still used, or kNone. A
+  // clock jump back (reset first) is returned in preference to the sample's
+  // own outcome, which is counted as usual. Zero or more outputs
   // are delivered to the sink before it returns.
   Reason on_joint_state(const sensor_msgs::JointState &js, const ros::Time &now);
 
@@ -149,7 +174,7 @@ class KineticsPipeline {
   long drops() const { return drops_; }          // joint states missing in timing breaks
   long stale(int input) const { return inputs_[input].stale; }
   double delay_seconds() const { return delay_; }
-  double sample_interval() const { return h_; }  // s, 0 until known
+  double sample_interval() const { return h_; }  // s, 0 until known (warm-up)
   const jk_model &model() const { return *model_; }
   // The root link: the world frame (fixed base); tf lookups target it.
   const char *root_frame() const { return model_->link_name[model_->body_link[0]]; }
@@ -186,6 +211,11 @@ class KineticsPipeline {
   };
 
   Reason reject(Reason r, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+  bool clock_jumped(const ros::Time &now);
+  Reason jump_reported(Reason r, bool jumped);
+  Reason accept_joint_state(const sensor_msgs::JointState &js, const ros::Time &now);
+  Reason accept_wrench(int input, const geometry_msgs::WrenchStamped &w, const ros::Time &now,
+                       const double *R, const double *p);
   bool names_changed(const sensor_msgs::JointState &js) const;
   Reason resolve_names(const sensor_msgs::JointState &js);
   bool inputs_ready(const ros::Time &t) const;
@@ -197,6 +227,9 @@ class KineticsPipeline {
   void to_world(const WrenchSample &s, double w_world[6]) const;
   void restart();
   bool design(double h);
+  Reason estimate_rate();
+  void start_chains(const double *q, const double *qd, bool has_qd);
+  void step_chains(double dt, const double *q, const double *qd, bool has_qd);
 
   ModelPtr model_;
   jk_data *data_ = nullptr;
@@ -213,16 +246,21 @@ class KineticsPipeline {
 
   // timing and filters
   ros::Time last_stamp_, last_now_;
+  double jump_ = 0.0;  // s, the last clock jump back
   bool have_last_ = false;
   int nsamples_ = 0;  // since the last (re)start
   double h_ = 0.0, delay_ = 0.0;
-  bool filter_on_ = false, design_failed_ = false;
+  bool filter_on_ = false;
   jk_butter bw_{};
   std::vector<jk_butter_state> fq_, fv_;  // per joint: position / velocity low-pass
-  std::vector<jk_causal_diff> dq_, dv_;   // per joint: q -> qd, qd -> qdd
-  std::vector<double> first_q_, first_qd_;
-  bool first_has_qd_ = false, prev_has_qd_ = false;
+  std::vector<jk_causal_vdiff> dq_, dv_;  // per joint: q -> qd, qd -> qdd
+  bool prev_has_qd_ = false;
   ros::Time prev_t_;  // stamp of the previous processed sample
+  std::array<double, kRateWindow> intervals_{};  // warm-up: intervals so far
+  int nintervals_ = 0;
+  // warm-up with low-pass: the samples since the reset, replayed once h is known
+  std::vector<double> warm_q_, warm_qd_;  // (kRateWindow + 1) x nv
+  std::vector<char> warm_has_qd_;
 
   // held joint states (ring of kHeldCapacity), values in model order
   std::vector<Held> held_;

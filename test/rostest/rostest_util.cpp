@@ -140,6 +140,21 @@ Rig::Rig()
     : ref(robot_description()), states(nh, "joint_states"), efforts(nh, "joint_efforts"),
       t_(ros::Time::now()) {}
 
+const diagnostic_msgs::DiagnosticStatus *kinetics_status(const diagnostic_msgs::DiagnosticArray &a) {
+  for (const auto &s : a.status) {
+    const std::string suffix = ": kinetics";
+    if (s.name.size() >= suffix.size() && s.name.compare(s.name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      return &s;
+  }
+  return nullptr;
+}
+
+std::string status_value(const diagnostic_msgs::DiagnosticStatus &s, const std::string &key) {
+  for (const auto &kv : s.values)
+    if (kv.key == key) return kv.value;
+  return "";
+}
+
 std::vector<double> fixed_random(unsigned seed, int n, double scale) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(-scale, scale);

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/WrenchStamped.h>
 #include <sensor_msgs/JointState.h>
 
@@ -231,6 +232,11 @@ class Rig {
  private:
   ros::Time t_;
 };
+
+// The node's own status ("<node>: kinetics") in a /diagnostics message, or null.
+const diagnostic_msgs::DiagnosticStatus *kinetics_status(const diagnostic_msgs::DiagnosticArray &a);
+// The value of key in a status ("" when absent).
+std::string status_value(const diagnostic_msgs::DiagnosticStatus &s, const std::string &key);
 
 // Random values in [-scale, scale] from a fixed seed (reproducible poses).
 std::vector<double> fixed_random(unsigned seed, int n, double scale);
