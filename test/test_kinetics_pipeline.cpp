@@ -15,28 +15,7 @@
 #include "kinetics_pipeline.h"
 
 #ifdef JK_COUNT_ALLOC
-#include <atomic>
-extern "C" {
-void *__libc_malloc(size_t);
-void *__libc_calloc(size_t, size_t);
-void *__libc_realloc(void *, size_t);
-void __libc_free(void *);
-}
-static std::atomic<bool> g_counting{false};
-static std::atomic<long> g_allocs{0};
-extern "C" void *malloc(size_t n) {
-  if (g_counting) g_allocs++;
-  return __libc_malloc(n);
-}
-extern "C" void *calloc(size_t a, size_t b) {
-  if (g_counting) g_allocs++;
-  return __libc_calloc(a, b);
-}
-extern "C" void *realloc(void *p, size_t n) {
-  if (g_counting) g_allocs++;
-  return __libc_realloc(p, n);
-}
-extern "C" void free(void *p) { __libc_free(p); }
+#include "alloc_counter.h"
 #endif
 
 namespace {
