@@ -29,7 +29,13 @@ target_link_libraries(joint_kinetics_node jk_pipeline
   ${tf2_ros_LIBRARIES} ${diagnostic_updater_LIBRARIES} ${roscpp_LIBRARIES})
 target_compile_options(joint_kinetics_node PRIVATE ${JK_NODE_WARNINGS})
 
-install(TARGETS joint_kinetics_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# end-to-end latency through the node or a relay (scripts/bench_latency.sh)
+add_executable(jk_latency src/tools/jk_latency.cpp)
+target_include_directories(jk_latency SYSTEM PRIVATE ${catkin_INCLUDE_DIRS} ${roscpp_INCLUDE_DIRS})
+target_link_libraries(jk_latency ${catkin_LIBRARIES} ${roscpp_LIBRARIES})
+target_compile_options(jk_latency PRIVATE ${JK_NODE_WARNINGS})
+
+install(TARGETS joint_kinetics_node jk_latency RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
