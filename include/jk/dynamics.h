@@ -100,6 +100,12 @@ int jk_wrench_world(const jk_model *m, const jk_data *d, int body,
                     const double force[3], const double point[3],
                     const double moment[3], double f_body[6]);
 
+/* The spatial force [n; f] given in a frame B, about B's origin, expressed in
+ * frame A about A's origin, where B has rotation R (B axes in A, row-major)
+ * and origin p in A: f_A = R f, n_A = R n + p x f_A. f_B and f_A may alias. */
+void jk_wrench_to_parent(const double R[9], const double p[3], const double f_B[6],
+                         double f_A[6]);
+
 /* Spatial force in coords of link's body of a wrench [n; f] expressed in the
  * link frame about the link origin. Position-independent. */
 int jk_wrench_link(const jk_model *m, int link, const double f_link[6],

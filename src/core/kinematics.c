@@ -137,18 +137,22 @@ int jk_wrench_world(const jk_model *m, const jk_data *d, int body, const double 
   return JK_OK;
 }
 
+void jk_wrench_to_parent(const double R[9], const double p[3], const double f_B[6],
+                         double f_A[6]) {
+  double n[3], f[3], pf[3];
+  jk3_mul(n, R, f_B);
+  jk3_mul(f, R, f_B + 3);
+  jk3_cross(pf, p, f);
+  for (int k = 0; k < 3; k++) {
+    f_A[k] = n[k] + pf[k];
+    f_A[3 + k] = f[k];
+  }
+}
+
 int jk_wrench_link(const jk_model *m, int link, const double f_link[6], double f_body[6]) {
   if (!m || !f_link || !f_body || link < 0 || link >= m->nlink) return JK_E_ARG;
   if (!jk_vec_finite(f_link, 6)) return JK_E_NONFINITE;
-  const double *R = m->link_rot + 9 * link, *p = m->link_pos + 3 * link;
-  double n[3], f[3], pf[3];
-  jk3_mul(n, R, f_link);
-  jk3_mul(f, R, f_link + 3);
-  jk3_cross(pf, p, f);
-  for (int k = 0; k < 3; k++) {
-    f_body[k] = n[k] + pf[k];
-    f_body[3 + k] = f[k];
-  }
+  jk_wrench_to_parent(m->link_rot + 9 * link, m->link_pos + 3 * link, f_link, f_body);
   return JK_OK;
 }
 

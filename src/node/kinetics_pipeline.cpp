@@ -28,25 +28,6 @@ bool finite3(double a, double b, double c) {
   return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
 }
 
-// out = R x (R row-major 3x3)
-void rotate(const double R[9], const double x[3], double out[3]) {
-  for (int i = 0; i < 3; i++) out[i] = R[3 * i] * x[0] + R[3 * i + 1] * x[1] + R[3 * i + 2] * x[2];
-}
-
-// A wrench [n; f] in a frame with pose R, p in the world -> world [n_O; f]
-// about the world origin: f_w = R f, n_O = R n + p x f_w.
-void frame_to_world(const double R[9], const double p[3], const double w[6], double out[6]) {
-  double n[3], f[3];
-  rotate(R, w, n);
-  rotate(R, w + 3, f);
-  out[0] = n[0] + p[1] * f[2] - p[2] * f[1];
-  out[1] = n[1] + p[2] * f[0] - p[0] * f[2];
-  out[2] = n[2] + p[0] * f[1] - p[1] * f[0];
-  out[3] = f[0];
-  out[4] = f[1];
-  out[5] = f[2];
-}
-
 }  // namespace
 
 const char *reason_name(Reason r) { return kReasonNames[static_cast<int>(r)]; }
@@ -449,7 +430,7 @@ void KineticsPipeline::to_world(const WrenchSample &s, double w[6]) const {
   }
   double R[9], p[3];
   jk_link_pose(model_.get(), data_, s.link, R, p);
-  frame_to_world(R, p, s.w, w);
+  jk_wrench_to_parent(R, p, s.w, w);
 }
 
 bool KineticsPipeline::align(int input, const ros::Time &t, double w[6]) {
@@ -647,7 +628,7 @@ Reason KineticsPipeline::accept_wrench(int input, const geometry_msgs::WrenchSta
   if (link >= 0)
     for (int c = 0; c < 6; c++) s.w[c] = raw[c];
   else
-    frame_to_world(R, p, raw, s.w);
+    jk_wrench_to_parent(R, p, raw, s.w);
   in.head = (in.head + 1) % kWrenchCapacity;
   if (in.size < kWrenchCapacity) in.size++;
   return release(now, false);
