@@ -202,6 +202,13 @@ int jk_check_q(const jk_model *m, jk_data *d, const double *q);
 /* jk_kinematics without the world poses (d->Xrot, Xpos, S only) */
 int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
 
+/* the passes of jk_rnea and jk_crba on the transforms jk_joint_kinematics
+ * left in d, without input checks: for callers that need several of them
+ * at one q (qd, qdd, fext may be NULL = zero) */
+void jk_rnea_pass(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
+                  const double *fext, int use_gravity, double *tau);
+void jk_crba_pass(const jk_model *m, jk_data *d);
+
 /* joint motion: fills S columns (nv_i x 6) and cJ of body i for velocity qd_i
  * (may be NULL) and q_i; used by the kinematics and by ABA/RNEA */
 void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i, double cJ[6]);

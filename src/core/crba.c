@@ -6,6 +6,11 @@ int jk_crba(const jk_model *m, jk_data *d, const double *q) {
   if (!m || !d) return JK_E_ARG;
   int rc = jk_joint_kinematics(m, d, q);
   if (rc) return rc;
+  jk_crba_pass(m, d);
+  return JK_OK;
+}
+
+void jk_crba_pass(const jk_model *m, jk_data *d) {
   int nb = m->nbody, nv = m->nv;
   /* composite inertias (m, h, I) per body, in body coords: 10 per body */
   double *Ic = jk_scratch_aba(m, d);
@@ -49,7 +54,6 @@ int jk_crba(const jk_model *m, jk_data *d, const double *q) {
       for (int e = 0; e < 6; e++) cp[4 + e] += I[e];
     }
   }
-  return JK_OK;
 }
 
 int jk_factor(const jk_model *m, jk_data *d) {

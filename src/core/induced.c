@@ -19,10 +19,13 @@ int jk_induced(const jk_model *m, jk_data *d, const double *q, const double *qd,
                    w_body[w], m->nbody - 1);
   if (rc) return rc;
 
+  /* one kinematics pass for G, C and M at this q */
+  if ((rc = jk_joint_kinematics(m, d, q)) || (rc = jk_check_finite(d, "qd", qd, nv))) return rc;
   double *g = jk_scratch_induced(m, d), *c = g + nv;
-  if ((rc = jk_gravity(m, d, q, g)) || (rc = jk_coriolis(m, d, q, qd, c)) ||
-      (rc = jk_crba(m, d, q)) || (rc = jk_factor(m, d)))
-    return rc;
+  jk_rnea_pass(m, d, NULL, NULL, NULL, 1, g);
+  jk_rnea_pass(m, d, qd, NULL, NULL, 0, c);
+  jk_crba_pass(m, d);
+  if ((rc = jk_factor(m, d))) return rc;
 
   /* effort columns: M^-1 e_j tau_j */
   for (int j = 0; j < nv; j++) {

@@ -13,7 +13,7 @@ static int check_inputs(const jk_model *m, jk_data *d, const double *qd, const d
 }
 
 /* RBDA Table 5.1; gravity enters as the base acceleration -g when use_gravity */
-static void rnea_pass(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
+void jk_rnea_pass(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
                       const double *fext, int use_gravity, double *tau) {
   double *v = d->v, *a = d->a, *f = d->f;
   memset(v, 0, 6 * sizeof(double));
@@ -103,7 +103,7 @@ static int rnea_checked(const jk_model *m, jk_data *d, const double *q, const do
   int rc = jk_joint_kinematics(m, d, q);
   if (!rc) rc = check_inputs(m, d, qd, qdd, fext);
   if (rc) return rc;
-  rnea_pass(m, d, qd, qdd, fext, use_gravity, tau);
+  jk_rnea_pass(m, d, qd, qdd, fext, use_gravity, tau);
   return JK_OK;
 }
 
