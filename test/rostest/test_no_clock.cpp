@@ -1,5 +1,5 @@
 // rostest case (rostest_no_clock.test): use_sim_time true and no /clock yet.
-// A joint state (stamped 50 s, as a bag's header would be) sent while ROS
+// Joint states (stamped 50 s, as a bag's header would be) sent while ROS
 // time is 0 must be rejected with the "ROS time is 0" warning and nothing
 // published; once the test runs /clock (from 100 s), joint states stamped
 // with sim time give the right efforts, and /diagnostics counts the
@@ -33,14 +33,22 @@ TEST(NoClock, NothingPublishedUntilClockRuns) {
   const std::vector<double> zero(rig.ref.nv(), 0.0);
   const std::vector<double> q0 = jkr::fixed_random(9, rig.ref.nv(), 1.0);
 
-  // one message while ROS time is 0: its warning says it was not used
-  rig.states.publish(jkr::joint_state(rig.ref.joints(), q0, zero, ros::Time(50.0)));
+  // messages while ROS time is 0: their warning says they were not used. Our
+  // /rosout link to the node may come up after its first warning, and the node
+  // warns at most once a second, so one message is sent every 1.2 s until a
+  // warning arrives; that warning is then the last message's, so none sent
+  // before /clock is still waiting in the node's queue.
   auto no_clock = [](const std::vector<rosgraph_msgs::Log> &v) {
     for (const auto &m : v)
       if (is_node_warning(m, "ROS time is 0")) return true;
     return false;
   };
-  ASSERT_TRUE(rosout.wait(no_clock, 10.0)) << "no 'ROS time is 0' warning from the node";
+  bool warned = false;
+  for (int i = 0; i < 12 && !warned; i++) {
+    rig.states.publish(jkr::joint_state(rig.ref.joints(), q0, zero, ros::Time(50.0)));
+    warned = rosout.wait(no_clock, 1.2);
+  }
+  ASSERT_TRUE(warned) << "no 'ROS time is 0' warning from the node";
 
   // /clock runs: sim-time stamps from 100 s are used
   long k = 0;
