@@ -11,9 +11,27 @@
 # Example: [{topic: force_plate/wrench, link: hand}]
 external_wrenches: []
 
-# Gravity in the world frame = the URDF root link frame (m/s^2). The planar
-# models (two_link, leg3) have y up: [0, -9.81, 0].
+# Gravity in the world frame (m/s^2): the URDF root link frame, or
+# world_frame when that is set. The planar models (two_link, leg3) have y up:
+# [0, -9.81, 0].
 gravity: [0.0, 0.0, -9.81]
+
+# Moving base. "" = the root link is fixed: it is the world frame. A tf frame
+# name (e.g. world, mocap; not a URDF link) = the root link moves in it: its
+# pose world_frame -> root link (m, unit quaternion) is looked up in tf2 at
+# each joint state's stamp, without waiting (e.g. from motion capture), and
+# filtered and differentiated like the joint positions (velocities [omega; v]
+# of the root in root-link coordinates, v of its origin). Gravity and
+# tf-frame wrenches are then in world_frame; the node also publishes
+# base_residual (geometry_msgs/WrenchStamped, root link frame, about its
+# origin, N*m and N): the wrench the world would have to apply to the root
+# to make the motion and the measured wrenches consistent (OpenSim's pelvis
+# residuals; ~0 when every external wrench is measured). A joint state with
+# no transform at its stamp waits up to wrench_wait like one waiting for
+# wrenches, then is not used (warned, counted as "no base pose"): with
+# wrench_wait 0 the pose must be on tf when the joint state arrives.
+# publish_induced is not available with a moving base.
+world_frame: ""
 
 # Causal Butterworth low-pass cutoff (Hz) applied alike to the positions, the
 # measured velocities and the wrenches (same filter, same delay: mismatched
@@ -53,8 +71,8 @@ wrench_max_age: 0.05
 stale_wrench: zero
 
 # Seconds (ROS time) a joint state may wait for every wrench input to have a
-# sample at or after its stamp, so that fast force plates can be interpolated
-# instead of held. 0 = no wait (the newest sample within wrench_max_age is
+# sample at or after its stamp (and, with world_frame, for its base pose on
+# tf), so that fast force plates can be interpolated instead of held. 0 = no wait (the newest sample within wrench_max_age is
 # used). Waiting joint states sit in a preallocated queue of 64.
 wrench_wait: 0.0
 
@@ -63,7 +81,8 @@ wrench_wait: 0.0
 # publishing resumes with the next valid joint state.
 watchdog_timeout: 0.2
 
-# Also publish induced_accelerations (joint_kinetics/InducedAccelerations).
+# Also publish induced_accelerations (joint_kinetics/InducedAccelerations;
+# fixed base only).
 publish_induced: false
 
 # kinetics_markers arrow length per unit joint effort: m per N*m (revolute)

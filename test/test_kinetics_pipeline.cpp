@@ -1,4 +1,5 @@
-// KineticsPipeline without a ROS master: efforts against the C core's RNEA
+// KineticsPipeline without a ROS master (fixed base; the moving base:
+// test_kinetics_pipeline_base.cpp): efforts against the C core's RNEA
 // fed independently built external forces, every bad input, stale-wrench
 // policies, wrench interpolation, clock jumps, the rate estimate, jitter and
 // timing breaks, unusable velocities, the filter delay, and (built
@@ -16,6 +17,16 @@
 
 #ifdef JK_COUNT_ALLOC
 #include "alloc_counter.h"
+
+// the counter for the other source file of this program (one allocator per program)
+void jk_test_count_start() {
+  g_allocs = 0;
+  g_counting = true;
+}
+long jk_test_count_stop() {
+  g_counting = false;
+  return g_allocs.load();
+}
 #endif
 
 namespace {

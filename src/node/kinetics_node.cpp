@@ -1,5 +1,6 @@
 #include "kinetics_node.h"
 
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -73,6 +74,7 @@ PipelineConfig read_config(const ros::NodeHandle &pnh) {
   pnh.param("wrench_wait", c.wrench_wait, c.wrench_wait);
   pnh.param("publish_induced", c.publish_induced, c.publish_induced);
   pnh.param("marker_scale", c.marker_scale, c.marker_scale);
+  pnh.param("world_frame", c.world_frame, c.world_frame);
   return c;
 }
 
@@ -92,12 +94,14 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   if (!(watchdog_timeout_ > 0))
     throw std::invalid_argument(pnh_.resolveName("watchdog_timeout") + ": must be > 0 s");
   ModelPtr model;
+  UrdfOptions opts;
+  if (!cfg_.world_frame.empty()) opts.base_joint = "floating";  // the root moves in world_frame
   try {
-    model = model_from_urdf_string(read_robot_description(nh_));
+    model = model_from_urdf_string(read_robot_description(nh_), opts);
   } catch (const UrdfError &e) {
     throw std::runtime_error(std::string("robot_description: ") + e.what());
   }
-  pipeline_.reset(new KineticsPipeline(std::move(model), cfg_, this));
+  pipeline_.reset(new KineticsPipeline(std::move(model), cfg_, this, this));
 
   efforts_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_efforts", kQueue);
   powers_pub_ = nh_.advertise<joint_kinetics::JointPowers>("joint_powers", kQueue);
@@ -107,6 +111,8 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   for (const auto &name : pipeline_->joint_names())
     reaction_pubs_.push_back(nh_.advertise<geometry_msgs::WrenchStamped>("reaction_wrenches/" + name, kQueue));
   markers_pub_ = nh_.advertise<visualization_msgs::MarkerArray>("kinetics_markers", kQueue);
+  if (pipeline_->moving_base())
+    residual_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("base_residual", kQueue);
 
   const auto hints = ros::TransportHints().tcpNoDelay();
   js_sub_ = nh_.subscribe("joint_states", kQueue, &KineticsNode::joint_state_cb, this, hints);
@@ -125,8 +131,10 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh)
     poll_timer_ = nh_.createSteadyTimer(
         ros::WallDuration(std::max(cfg_.wrench_wait / 4, 1e-3)),
         [this](const ros::SteadyTimerEvent &) { pipeline_->poll(ros::Time::now()); });
-  ROS_INFO("joint_kinetics_node: %d joints, %zu wrench inputs, cutoff %g Hz, root frame '%s'",
-           pipeline_->model().nv, cfg_.wrenches.size(), cfg_.cutoff_hz, pipeline_->root_frame());
+  ROS_INFO("joint_kinetics_node: %zu joints, %zu wrench inputs, cutoff %g Hz, root link '%s', %s base%s%s",
+           pipeline_->joint_names().size(), cfg_.wrenches.size(), cfg_.cutoff_hz, pipeline_->root_frame(),
+           pipeline_->moving_base() ? "moving" : "fixed", pipeline_->moving_base() ? " in " : "",
+           pipeline_->moving_base() ? pipeline_->world_frame() : "");
 }
 
 void KineticsNode::report(Reason r) {
@@ -161,7 +169,7 @@ void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::Cons
   }
   // a tf frame: at the stamp (static frames succeed at any time), else the
   // latest transform if it is no older than wrench_max_age; never waits
-  const std::string root = pipeline_->root_frame();
+  const std::string root = pipeline_->world_frame();
   geometry_msgs::TransformStamped T;
   bool ok = false;
   if (tf_.canTransform(root, msg->header.frame_id, msg->header.stamp)) {
@@ -183,6 +191,31 @@ void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::Cons
   report(pipeline_->on_wrench(input, *msg, now, R, p));
 }
 
+bool KineticsNode::base_pose(const ros::Time &t, double p[3], double quat[4], char *why, size_t len) {
+  // at the stamp only: a pose from another time would corrupt the derivatives
+  std::string err;
+  const std::string world = pipeline_->world_frame(), root = pipeline_->root_frame();
+  if (!tf_.canTransform(world, root, t, &err)) {
+    std::snprintf(why, len, "tf: %s", err.c_str());
+    return false;
+  }
+  geometry_msgs::TransformStamped T;
+  try {
+    T = tf_.lookupTransform(world, root, t);
+  } catch (const tf2::TransformException &e) {  // the listener thread may have changed the buffer
+    std::snprintf(why, len, "tf: %s", e.what());
+    return false;
+  }
+  p[0] = T.transform.translation.x;
+  p[1] = T.transform.translation.y;
+  p[2] = T.transform.translation.z;
+  quat[0] = T.transform.rotation.x;
+  quat[1] = T.transform.rotation.y;
+  quat[2] = T.transform.rotation.z;
+  quat[3] = T.transform.rotation.w;
+  return true;
+}
+
 void KineticsNode::on_output() {
   const Clock::time_point now = Clock::now();
   const double dt = std::chrono::duration<double>(now - cb_start_).count();
@@ -199,6 +232,7 @@ void KineticsNode::on_output() {
   if (cfg_.publish_induced) induced_pub_.publish(p.induced());
   for (size_t k = 0; k < reaction_pubs_.size(); k++) reaction_pubs_[k].publish(p.reactions()[k]);
   markers_pub_.publish(p.markers());
+  if (p.moving_base()) residual_pub_.publish(p.base_residual());
 }
 
 void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
@@ -253,6 +287,8 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
   stat.add("outputs (total)", p.outputs());
   stat.add("dropped joint states (total)", p.drops());
   stat.add("rejected messages (total)", rejected);
+  if (p.moving_base())
+    stat.add("base pose rejections (total)", p.count(Reason::kNoBasePose) + p.count(Reason::kBadBasePose));
   stat.add("last problem", p.message());
   stat.addf("compute time mean (us)", "%.1f", compute_n_ ? 1e6 * compute_sum_ / compute_n_ : 0.0);
   stat.addf("compute time max (us)", "%.1f", 1e6 * compute_max_);

@@ -20,13 +20,16 @@
 
 namespace jk {
 
-class KineticsNode : public OutputSink {
+class KineticsNode : public OutputSink, public BasePoseSource {
  public:
   // Reads everything once. Throws std::exception naming what is wrong: a
   // missing, empty or invalid robot_description, or a bad parameter.
   KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh);
 
   void on_output() override;
+  // Moving base: the root link's pose in ~world_frame from tf2 at t, never
+  // waiting (tf's own message when it has none).
+  bool base_pose(const ros::Time &t, double p[3], double quat[4], char *why, size_t len) override;
 
  private:
   void joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg);
@@ -45,7 +48,7 @@ class KineticsNode : public OutputSink {
   tf2_ros::TransformListener tf_listener_;
   ros::Subscriber js_sub_;
   std::vector<ros::Subscriber> wrench_subs_;
-  ros::Publisher efforts_pub_, powers_pub_, kinetics_pub_, induced_pub_, markers_pub_;
+  ros::Publisher efforts_pub_, powers_pub_, kinetics_pub_, induced_pub_, markers_pub_, residual_pub_;
   std::vector<ros::Publisher> reaction_pubs_;
   diagnostic_updater::Updater updater_;
   ros::SteadyTimer watchdog_timer_, poll_timer_;

@@ -15,7 +15,8 @@ const char *const kReasonNames[] = {
     "length mismatch", "duplicate name", "missing joint",  "non-finite value",
     "duplicate stamp", "out-of-order stamp", "empty frame_id", "unknown frame_id",
     "stale wrench",   "filter design",  "clock jump back", "timing break",
-    "held queue overflow", "extra joint names", "unusable velocity"};
+    "held queue overflow", "extra joint names", "unusable velocity", "no base pose",
+    "bad base pose"};
 static_assert(sizeof(kReasonNames) / sizeof(kReasonNames[0]) ==
                   static_cast<size_t>(Reason::kCount),
               "one name per reason");
@@ -28,20 +29,45 @@ bool finite3(double a, double b, double c) {
   return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
 }
 
+void cross(const double a[3], const double b[3], double out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+// Relative deviation of a quaternion's norm from 1 beyond which it is not
+// taken for a rotation (a field order mix-up, an uninitialised pose): far above
+// the rounding of any real source (tf2 itself refuses |norm^2 - 1| > 1e-5).
+constexpr double kQuatNormTol = 1e-3;
+
 }  // namespace
 
 const char *reason_name(Reason r) { return kReasonNames[static_cast<int>(r)]; }
 
-KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink)
-    : model_(std::move(model)), cfg_(cfg), sink_(sink) {
+KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink,
+                                   BasePoseSource *base)
+    : model_(std::move(model)), cfg_(cfg), sink_(sink), base_(base), floating_(!cfg.world_frame.empty()) {
   const jk_model *m = model_.get();
   require(m != nullptr, "no model");
+  nq_ = m->nq;
   nv_ = m->nv;
-  for (int b = 1; b < m->nbody; b++)
+  if (floating_) {
+    require(m->nbody > 1 && m->body_parent[1] == 0 && m->body_jnttype[1] == JK_JOINT_FLOATING,
+            "world_frame '" + cfg.world_frame + "': the model needs a floating root joint");
+    require(base != nullptr, "world_frame '" + cfg.world_frame + "': no base pose source");
+    require(jk_model_link(m, cfg.world_frame.c_str()) < 0,
+            "world_frame '" + cfg.world_frame + "' is a URDF link: it must be the frame the robot moves in");
+    require(!cfg.publish_induced, "publish_induced is not supported with a moving base (world_frame)");
+  }
+  const int first = floating_ ? 2 : 1;  // the first body moved by a URDF joint
+  root_link_ = m->body_link[first - 1];
+  for (int b = first; b < m->nbody; b++)
     if (m->body_nv[b] != 1)
       throw UrdfError("joint '" + std::string(m->body_jntname[b]) +
-                      "': floating and planar joints are not supported by the node yet");
-  require(nv_ > 0, "robot_description has no moving joint");
+                      "': floating and planar joints are not supported by the node (only a floating base, "
+                      "with world_frame)");
+  nj_ = floating_ ? nv_ - 6 : nv_;
+  require(nj_ > 0, "robot_description has no moving joint");
   require(finite3(cfg.gravity[0], cfg.gravity[1], cfg.gravity[2]), "gravity: not finite");
   require(std::isfinite(cfg.cutoff_hz) && cfg.cutoff_hz >= 0, "cutoff_hz: must be >= 0");
   require(cfg.filter_order >= 1 && cfg.filter_order <= JK_BUTTER_MAX_ORDER,
@@ -62,13 +88,15 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
   data_ = jk_data_create(m);
   if (!data_) throw std::bad_alloc();
 
-  // outputs name the moving joints in velocity-coordinate order
-  for (int k = 0; k < nv_; k++) {
-    int b = m->dof_body[k];
+  // outputs name the moving joints in velocity-coordinate order (after the base's)
+  for (int k = 0; k < nj_; k++) {
+    const int b = m->dof_body[nv_ - nj_ + k];
     names_.emplace_back(m->body_jntname[b]);
     body_of_.push_back(b);
+    jq_.push_back(m->body_qadr[b]);
+    jv_.push_back(m->body_dofadr[b]);
   }
-  msg_index_.assign(nv_, -1);
+  msg_index_.assign(nj_, -1);
 
   const int nw = static_cast<int>(cfg.wrenches.size());
   inputs_.resize(nw);
@@ -76,7 +104,7 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     WrenchInput &in = inputs_[i];
     in.link = link_index(*m, cfg.wrenches[i].link);
     in.body = m->link_body[in.link];
-    if (in.body == 0)
+    if (in.body == 0)  // only with a fixed base
       throw UrdfError("external_wrenches[" + std::to_string(i) + "]: link '" +
                       cfg.wrenches[i].link +
                       "' is part of the fixed base: a wrench on it moves no joint");
@@ -85,17 +113,18 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
   }
 
   held_.resize(kHeldCapacity);
-  held_q_.resize(kHeldCapacity * nv_);
+  held_q_.resize(kHeldCapacity * nq_);
   held_qd_.resize(kHeldCapacity * nv_);
-  fq_.resize(nv_);
-  fv_.resize(nv_);
-  dq_.resize(nv_);
+  fq_.resize(nq_);
+  fv_.resize(nj_);
+  dq_.resize(nq_);
   dv_.resize(nv_);
-  warm_q_.assign((kRateWindow + 1) * nv_, 0.0);
+  warm_q_.assign((kRateWindow + 1) * nq_, 0.0);
   warm_qd_.assign((kRateWindow + 1) * nv_, 0.0);
   warm_has_qd_.assign(kRateWindow + 1, 0);
-  for (auto *v : {&q_, &qd_, &qdd_, &tau_, &grav_, &cor_, &ext_, &inert_, &zero_, &power_})
-    v->assign(nv_, 0.0);
+  q_.assign(nq_, 0.0);
+  rate_.assign(nq_, 0.0);
+  for (auto *v : {&qd_, &qdd_, &tau_, &grav_, &cor_, &ext_, &inert_, &zero_, &power_}) v->assign(nv_, 0.0);
   fext_.assign(6 * m->nbody, 0.0);
   wf_.assign(6 * nw, 0.0);
   wworld_.assign(6 * nw, 0.0);
@@ -104,16 +133,16 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
 
   // preallocated messages: names and frames set once, values sized once
   efforts_.name = names_;
-  efforts_.position.assign(nv_, 0.0);
-  efforts_.velocity.assign(nv_, 0.0);
-  efforts_.effort.assign(nv_, 0.0);
+  efforts_.position.assign(nj_, 0.0);
+  efforts_.velocity.assign(nj_, 0.0);
+  efforts_.effort.assign(nj_, 0.0);
   powers_.name = names_;
-  powers_.power.assign(nv_, 0.0);
+  powers_.power.assign(nj_, 0.0);
   kinetics_.name = names_;
   for (auto *v : {&kinetics_.position, &kinetics_.velocity, &kinetics_.acceleration,
                   &kinetics_.effort, &kinetics_.effort_inertial, &kinetics_.effort_velocity,
                   &kinetics_.effort_gravity, &kinetics_.effort_external, &kinetics_.power})
-    v->assign(nv_, 0.0);
+    v->assign(nj_, 0.0);
   if (cfg.publish_induced) {
     induced_.name = names_;
     for (const auto &n : names_) induced_.source.push_back("effort:" + n);
@@ -122,9 +151,10 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     for (const auto &w : cfg.wrenches) induced_.source.push_back("wrench:" + w.topic);
     induced_.acceleration.assign(nv_ * nsrc, 0.0);
   }
-  reactions_.resize(nv_);
-  markers_.markers.resize(nv_);
-  for (int k = 0; k < nv_; k++) {
+  base_residual_.header.frame_id = root_frame();
+  reactions_.resize(nj_);
+  markers_.markers.resize(nj_);
+  for (int k = 0; k < nj_; k++) {
     const int b = body_of_[k];
     // the joint frame of a URDF joint is its child link's frame
     const std::string child = m->link_name[m->body_link[b]];
@@ -204,7 +234,7 @@ Reason KineticsPipeline::resolve_names(const sensor_msgs::JointState &js) {
       if (js.name[i] == js.name[j])
         return reject(Reason::kDuplicateName, "joint_states: joint name '%s' appears twice (at %zu and %zu)",
                       js.name[i].c_str(), i, j);
-  for (int k = 0; k < nv_; k++) {
+  for (int k = 0; k < nj_; k++) {
     msg_index_[k] = -1;
     for (size_t i = 0; i < n; i++)
       if (js.name[i] == names_[k]) msg_index_[k] = static_cast<int>(i);
@@ -268,11 +298,11 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
                    kHeldCapacity);
   }
   const int slot = (held_head_ + held_size_) % kHeldCapacity;
-  double *q = &held_q_[slot * nv_], *qd = &held_qd_[slot * nv_];
-  for (int k = 0; k < nv_; k++) {
-    q[k] = js.position[msg_index_[k]];
-    if (!std::isfinite(q[k]))
-      return reject(Reason::kNonFinite, "joint_states: position of '%s' is %g", names_[k].c_str(), q[k]);
+  double *q = &held_q_[slot * nq_], *qd = &held_qd_[slot * nv_];
+  for (int k = 0; k < nj_; k++) {
+    const double x = q[jq_[k]] = js.position[msg_index_[k]];
+    if (!std::isfinite(x))
+      return reject(Reason::kNonFinite, "joint_states: position of '%s' is %g", names_[k].c_str(), x);
   }
   if (have_last_ && js.header.stamp <= last_stamp_)
     return js.header.stamp == last_stamp_
@@ -288,17 +318,17 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
     event = reject(Reason::kBadVelocity, "joint_states: %zu velocities for %zu names: velocities differentiated",
                    js.velocity.size(), js.name.size());
   }
-  for (int k = 0; k < nv_ && has_qd; k++) {
-    qd[k] = js.velocity[msg_index_[k]];
-    if (!std::isfinite(qd[k])) {
+  for (int k = 0; k < nj_ && has_qd; k++) {
+    const double v = qd[jv_[k]] = js.velocity[msg_index_[k]];
+    if (!std::isfinite(v)) {
       has_qd = false;
       event = reject(Reason::kBadVelocity, "joint_states: velocity of '%s' is %g: velocities differentiated",
-                     names_[k].c_str(), qd[k]);
+                     names_[k].c_str(), v);
     }
   }
   have_last_ = true;
   last_stamp_ = js.header.stamp;
-  held_[slot] = Held{js.header.stamp, now, has_qd};
+  held_[slot] = Held{js.header.stamp, now, has_qd, false};
   held_size_++;
   const Reason r = release(now, false);
   return r != Reason::kNone ? r : event;
@@ -311,13 +341,50 @@ bool KineticsPipeline::inputs_ready(const ros::Time &t) const {
   return true;
 }
 
+// Fills the base pose into the slot's q: checked, renormalised, and made
+// sign-continuous with the previous one taken (q and -q are the same rotation;
+// the low-pass and the differentiator need the nearer one). kNone when done;
+// kNoBasePose when the source has none (yet; not counted, why_ says why);
+// otherwise the pose is bad and rejected (counted).
+Reason KineticsPipeline::take_pose(int slot) {
+  const ros::Time &t = held_[slot].stamp;
+  double *x = &held_q_[slot * nq_];
+  why_[0] = 0;
+  if (!base_->base_pose(t, x, x + 3, why_, sizeof why_)) return Reason::kNoBasePose;
+  static const char *const kComp[7] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  for (int c = 0; c < 7; c++)
+    if (!std::isfinite(x[c]))
+      return reject(Reason::kNonFinite, "base pose of '%s' in '%s' at %.9f: %s is %g", root_frame(),
+                    world_frame(), t.toSec(), kComp[c], x[c]);
+  double *u = x + 3;
+  const double n = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2] + u[3] * u[3]);
+  if (!(std::abs(n - 1.0) <= kQuatNormTol))
+    return reject(Reason::kBadBasePose,
+                  "base pose of '%s' in '%s' at %.9f: quaternion (%g, %g, %g, %g) has norm %g, not 1",
+                  root_frame(), world_frame(), t.toSec(), u[0], u[1], u[2], u[3], n);
+  const double dot = u[0] * prev_quat_[0] + u[1] * prev_quat_[1] + u[2] * prev_quat_[2] + u[3] * prev_quat_[3];
+  const double s = (dot < 0 ? -1.0 : 1.0) / n;
+  for (int c = 0; c < 4; c++) prev_quat_[c] = u[c] *= s;
+  return Reason::kNone;
+}
+
 Reason KineticsPipeline::release(const ros::Time &now, bool force_one) {
   Reason last = Reason::kNone;
   while (held_size_ > 0) {
-    const Held &h = held_[held_head_];
+    Held &h = held_[held_head_];
     const bool expired = (now - h.arrival).toSec() >= cfg_.wrench_wait;
-    if (!force_one && !expired && !inputs_ready(h.stamp)) break;
-    const Reason r = process(held_head_);
+    const Reason pose = !floating_ || h.has_pose ? Reason::kNone : take_pose(held_head_);
+    h.has_pose = pose == Reason::kNone;
+    // a bad pose is dropped at once; a missing one may still come
+    const bool wait = pose == Reason::kNoBasePose || (h.has_pose && !inputs_ready(h.stamp));
+    if (!force_one && !expired && wait) break;
+    Reason r = pose;
+    if (h.has_pose)
+      r = process(held_head_);
+    else if (pose == Reason::kNoBasePose)
+      r = reject(Reason::kNoBasePose,
+                 "joint_states at %.9f: no pose of root link '%s' in world_frame '%s' (%s): not used",
+                 h.stamp.toSec(), root_frame(), world_frame(), why_);
     held_head_ = (held_head_ + 1) % kHeldCapacity;
     held_size_--;
     if (r != Reason::kNone) last = r;
@@ -351,38 +418,60 @@ Reason KineticsPipeline::estimate_rate() {
 
 void KineticsPipeline::start_chains(const double *q, const double *qd, bool has_qd) {
   // at rest at this sample: zero derivatives unless measured
-  for (int k = 0; k < nv_; k++) {
-    q_[k] = q[k];
-    qd_[k] = has_qd ? qd[k] : 0.0;
-    qdd_[k] = 0.0;
-    if (filter_on_) {
-      jk_butter_reset(&bw_, &fq_[k], q_[k]);
-      if (has_qd) jk_butter_reset(&bw_, &fv_[k], qd_[k]);
-    }
-    jk_causal_vdiff_reset(&dq_[k], q_[k]);
-    jk_causal_vdiff_reset(&dv_[k], qd_[k]);
+  std::copy(q, q + nq_, q_.begin());
+  std::fill(qd_.begin(), qd_.end(), 0.0);
+  std::fill(qdd_.begin(), qdd_.end(), 0.0);
+  for (int k = 0; k < nj_ && has_qd; k++) {
+    qd_[jv_[k]] = qd[jv_[k]];
+    if (filter_on_) jk_butter_reset(&bw_, &fv_[k], qd_[jv_[k]]);
   }
+  for (int c = 0; c < nq_; c++) {
+    if (filter_on_) jk_butter_reset(&bw_, &fq_[c], q_[c]);
+    jk_causal_vdiff_reset(&dq_[c], q_[c]);
+  }
+  for (int i = 0; i < nv_; i++) jk_causal_vdiff_reset(&dv_[i], qd_[i]);
   prev_has_qd_ = has_qd;
 }
 
+// The root's body-frame velocity [omega; v] (qd_[0..5]) from the rates of its
+// pose coordinates: omega = 2 vec(conj(u) du/dt), v = R^T dp/dt.
+void KineticsPipeline::base_velocity() {
+  const double *u = &q_[3], *du = &rate_[3], *dp = &rate_[0];
+  double c[3], t[3];
+  cross(u, du, c);
+  for (int e = 0; e < 3; e++) qd_[e] = 2.0 * (u[3] * du[e] - du[3] * u[e] - c[e]);
+  // R^T dp = dp - 2 w (u x dp) + 2 u x (u x dp), u the vector part, w the scalar
+  cross(u, dp, c);
+  cross(u, c, t);
+  for (int e = 0; e < 3; e++) qd_[3 + e] = dp[e] - 2.0 * u[3] * c[e] + 2.0 * t[e];
+}
+
 void KineticsPipeline::step_chains(double dt, const double *q, const double *qd, bool has_qd) {
-  for (int k = 0; k < nv_; k++) {
-    const double qf = filter_on_ ? jk_butter_step(&bw_, &fq_[k], q[k]) : q[k];
-    double v = jk_causal_vdiff_step(&dq_[k], dt, qf);
-    if (has_qd) {
-      if (filter_on_ && !prev_has_qd_) jk_butter_reset(&bw_, &fv_[k], qd[k]);
-      v = filter_on_ ? jk_butter_step(&bw_, &fv_[k], qd[k]) : qd[k];
-    }
-    q_[k] = qf;
-    qd_[k] = v;
-    qdd_[k] = jk_causal_vdiff_step(&dv_[k], dt, v);
+  for (int c = 0; c < nq_; c++) q_[c] = filter_on_ ? jk_butter_step(&bw_, &fq_[c], q[c]) : q[c];
+  if (floating_ && filter_on_) {
+    // the filtered quaternion is near unit (its input is): back onto the sphere
+    double *u = &q_[3];
+    const double n = std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2] + u[3] * u[3]);
+    for (int c = 0; c < 4; c++) u[c] /= n;
   }
+  for (int c = 0; c < nq_; c++) rate_[c] = jk_causal_vdiff_step(&dq_[c], dt, q_[c]);
+  for (int k = 0; k < nj_; k++) {
+    const int iv = jv_[k];
+    double v = rate_[jq_[k]];
+    if (has_qd) {
+      if (filter_on_ && !prev_has_qd_) jk_butter_reset(&bw_, &fv_[k], qd[iv]);
+      v = filter_on_ ? jk_butter_step(&bw_, &fv_[k], qd[iv]) : qd[iv];
+    }
+    qd_[iv] = v;
+  }
+  if (floating_) base_velocity();
+  for (int i = 0; i < nv_; i++) qdd_[i] = jk_causal_vdiff_step(&dv_[i], dt, qd_[i]);
   prev_has_qd_ = has_qd;
 }
 
 Reason KineticsPipeline::process(int slot) {
   const Held &h = held_[slot];
-  const double *q = &held_q_[slot * nv_], *qd = &held_qd_[slot * nv_];
+  const double *q = &held_q_[slot * nq_], *qd = &held_qd_[slot * nv_];
   Reason event = Reason::kNone;
   double dt = 0.0;  // s since the previous sample (exact: integer nanoseconds)
   if (nsamples_ > 0) {
@@ -402,14 +491,14 @@ Reason KineticsPipeline::process(int slot) {
   if (h_ == 0 && filter_on_) {
     // warm-up with low-pass: keep the sample; at the last one design and replay
     const int i = nsamples_++;
-    std::copy(q, q + nv_, &warm_q_[i * nv_]);
+    std::copy(q, q + nq_, &warm_q_[i * nq_]);
     std::copy(qd, qd + nv_, &warm_qd_[i * nv_]);
     warm_has_qd_[i] = h.has_qd;
     if (nintervals_ < kRateWindow) return event;
     const Reason r = estimate_rate();
     if (r != Reason::kNone) return r;
     start_chains(&warm_q_[0], &warm_qd_[0], warm_has_qd_[0]);
-    for (int j = 1; j <= i; j++) step_chains(h_, &warm_q_[j * nv_], &warm_qd_[j * nv_], warm_has_qd_[j]);
+    for (int j = 1; j <= i; j++) step_chains(h_, &warm_q_[j * nq_], &warm_qd_[j * nv_], warm_has_qd_[j]);
   } else {
     // the low-pass output lives on its uniform grid (header comment)
     if (nsamples_ == 0)
@@ -544,16 +633,17 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
 void KineticsPipeline::fill(const ros::Time &stamp) {
   const jk_model *m = model_.get();
   efforts_.header.stamp = powers_.header.stamp = kinetics_.header.stamp = stamp;
-  for (int k = 0; k < nv_; k++) {
-    efforts_.position[k] = kinetics_.position[k] = q_[k];
-    efforts_.velocity[k] = kinetics_.velocity[k] = qd_[k];
-    efforts_.effort[k] = kinetics_.effort[k] = tau_[k];
-    kinetics_.acceleration[k] = qdd_[k];
-    kinetics_.effort_inertial[k] = inert_[k];
-    kinetics_.effort_velocity[k] = cor_[k];
-    kinetics_.effort_gravity[k] = grav_[k];
-    kinetics_.effort_external[k] = ext_[k];
-    powers_.power[k] = kinetics_.power[k] = power_[k];
+  for (int k = 0; k < nj_; k++) {
+    const int iv = jv_[k];
+    efforts_.position[k] = kinetics_.position[k] = q_[jq_[k]];
+    efforts_.velocity[k] = kinetics_.velocity[k] = qd_[iv];
+    efforts_.effort[k] = kinetics_.effort[k] = tau_[iv];
+    kinetics_.acceleration[k] = qdd_[iv];
+    kinetics_.effort_inertial[k] = inert_[iv];
+    kinetics_.effort_velocity[k] = cor_[iv];
+    kinetics_.effort_gravity[k] = grav_[iv];
+    kinetics_.effort_external[k] = ext_[iv];
+    powers_.power[k] = kinetics_.power[k] = power_[iv];
 
     const int b = body_of_[k];
     const double *f = &data_->f[6 * b];
@@ -570,14 +660,25 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
     visualization_msgs::Marker &mk = markers_.markers[k];
     mk.header.stamp = stamp;
     const double *axis = &m->body_axis[3 * b];
-    const double len = tau_[k] * cfg_.marker_scale;
+    const double len = tau_[iv] * cfg_.marker_scale;
     mk.points[1].x = axis[0] * len;
     mk.points[1].y = axis[1] * len;
     mk.points[1].z = axis[2] * len;
-    const bool gen = power_[k] > 0, abs = power_[k] < 0;
+    const bool gen = power_[iv] > 0, abs = power_[iv] < 0;
     mk.color.r = gen ? 1.0f : (abs ? 0.0f : 0.5f);
     mk.color.g = gen || abs ? 0.0f : 0.5f;
     mk.color.b = abs ? 1.0f : (gen ? 0.0f : 0.5f);
+  }
+  if (floating_) {
+    // the floating joint's efforts [n; f] (S = identity): root frame, about its origin
+    geometry_msgs::WrenchStamped &r = base_residual_;
+    r.header.stamp = stamp;
+    r.wrench.torque.x = tau_[0];
+    r.wrench.torque.y = tau_[1];
+    r.wrench.torque.z = tau_[2];
+    r.wrench.force.x = tau_[3];
+    r.wrench.force.y = tau_[4];
+    r.wrench.force.z = tau_[5];
   }
   if (cfg_.publish_induced) {
     induced_.header.stamp = stamp;
@@ -613,7 +714,7 @@ Reason KineticsPipeline::accept_wrench(int input, const geometry_msgs::WrenchSta
   if (link < 0 && (!R || !p))
     return reject(Reason::kUnknownFrame,
                   "wrench '%s': frame_id '%s' is neither a URDF link nor transformable by tf to '%s' at %.9f",
-                  topic, w.header.frame_id.c_str(), root_frame(), t.toSec());
+                  topic, w.header.frame_id.c_str(), world_frame(), t.toSec());
   if (in.size > 0) {
     const ros::Time &newest = in.ring[(in.head - 1 + kWrenchCapacity) % kWrenchCapacity].stamp;
     if (t <= newest)

@@ -2,13 +2,14 @@
 // samples in, preallocated output messages filled out (the robot_state_publisher
 // split: this class has no subscribers, publishers or tf; KineticsNode feeds it).
 //
-// Per joint state (fixed base, every moving joint one-dof):
+// Per joint state (every moving joint one-dof; the base fixed, or moving: below):
 //   validate -> positions through the causal low-pass (optional) -> velocities
 //   (JointState.velocity when present, same length and finite, through the same
 //   low-pass; else the causal differentiator of the filtered positions) ->
 //   accelerations (causal differentiator of the velocities) -> each wrench
-//   input aligned at the stamp, in the world (root link) frame about its
-//   origin, through the same low-pass -> inverse dynamics, its split, reaction
+//   input aligned at the stamp, in the world frame (the root link, or
+//   world_frame with a moving base) about its origin, through the same
+//   low-pass -> inverse dynamics, its split, reaction
 //   wrenches, powers, induced accelerations, markers.
 //
 // Timing and delay. The nominal sample interval h is 1 / sample_rate_hz, or
@@ -54,6 +55,26 @@
 // sample at or after t yet is held (FIFO of kHeldCapacity) until every input
 // has one or it has waited wrench_wait (ROS time since its arrival).
 //
+// Moving base (PipelineConfig::world_frame set). The model has a floating
+// root joint (UrdfOptions base_joint "floating"): q = [x y z qx qy qz qw] of
+// the root link in world_frame, then the joints; velocities [omega; v] of the
+// root in root coordinates (v = velocity of the root origin), then the joints
+// (include/jk/model.h). The pose of each joint state comes from a
+// BasePoseSource at its stamp (the node: tf2, without waiting). It goes through
+// the joints' chain: the quaternion made sign-continuous with the previous
+// one, position and quaternion through the same low-pass (the quaternion
+// renormalised after it), each coordinate through the same causal
+// differentiator; then omega = 2 vec(conj(quat) * dquat/dt) and v = R^T dp/dt,
+// and the accelerations are the differentiator applied to those body-frame
+// coordinates, which is the core's floating-joint qdd (the spatial
+// acceleration of the root in root coordinates is d/dt of its velocity
+// coordinates). The six efforts of the floating joint are base_residual():
+// the wrench the world would have to apply to the root link (about its
+// origin, root coordinates) to make the measured motion and wrenches
+// consistent -- zero for exact data, since nothing holds a free body. Without
+// a pose at the stamp (tf has none yet) the joint state waits like one
+// waiting for wrenches (wrench_wait), then is rejected (kNoBasePose).
+//
 // No heap allocation in on_joint_state / on_wrench / poll once the joint name
 // list has been resolved (the first message, or a changed name list).
 #ifndef JOINT_KINETICS_KINETICS_PIPELINE_H
@@ -83,7 +104,10 @@ struct WrenchInputConfig {
 };
 
 struct PipelineConfig {
-  std::array<double, 3> gravity{{0.0, 0.0, -9.81}};  // world (root link) frame, m/s^2
+  std::array<double, 3> gravity{{0.0, 0.0, -9.81}};  // world frame, m/s^2
+  // "" = fixed base: the root link frame is the world. Otherwise the world
+  // frame of a moving base (a tf frame, not a URDF link), e.g. "world".
+  std::string world_frame;
   double cutoff_hz = 0.0;       // causal Butterworth cutoff; 0 = no low-pass
   int filter_order = 2;         // 1..JK_BUTTER_MAX_ORDER
   double sample_rate_hz = 0.0;  // 0 = median of the first kRateWindow intervals
@@ -116,6 +140,8 @@ enum class Reason {
   kHeldOverflow,   // held-joint-state queue full: oldest released early
   kExtraNames,     // names not in the URDF, ignored (once per name list)
   kBadVelocity,    // velocity non-finite or of another length: differentiated instead
+  kNoBasePose,     // moving base: no root pose at the stamp (within wrench_wait)
+  kBadBasePose,    // moving base: quaternion not of unit norm
   kCount
 };
 const char *reason_name(Reason r);
@@ -127,6 +153,19 @@ class OutputSink {
   virtual void on_output() = 0;
 };
 
+// Moving base: the root link's pose in the world frame at a stamp.
+class BasePoseSource {
+ public:
+  virtual ~BasePoseSource() = default;
+  // p: root origin in the world (m); quat: root orientation (x y z w), root
+  // axes in the world (unit norm; the pipeline checks and renormalises). Returns
+  // false if there is none (yet) at t, with the reason in why (NUL-terminated,
+  // at most len bytes). Called from on_joint_state / on_wrench / poll; it
+  // should not block.
+  virtual bool base_pose(const ros::Time &t, double p[3], double quat[4], char *why,
+                         size_t len) = 0;
+};
+
 class KineticsPipeline {
  public:
   static constexpr int kWrenchCapacity = 512;  // samples per input: 0.5 s at 1 kHz
@@ -134,10 +173,13 @@ class KineticsPipeline {
   static constexpr int kRateWindow = 16;       // intervals whose median is h (estimated)
   static constexpr int kBreakIntervals = 10;   // a longer interval (in h) restarts
 
-  // Takes ownership of the model (fixed base; every moving joint one-dof).
+  // Takes ownership of the model: fixed base when cfg.world_frame is empty,
+  // else a floating root joint and a pose source `base` (not owned, outlives
+  // the pipeline); every other moving joint one-dof.
   // Throws UrdfError (unknown wrench link, unsupported joint) or
   // std::invalid_argument (a parameter out of range), naming it.
-  KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink);
+  KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink,
+                   BasePoseSource *base = nullptr);
   ~KineticsPipeline();
   KineticsPipeline(const KineticsPipeline &) = delete;
   KineticsPipeline &operator=(const KineticsPipeline &) = delete;
@@ -155,7 +197,7 @@ class KineticsPipeline {
 
   // One sample of wrench input `input` (index into cfg.wrenches). If its
   // frame_id is not a URDF link, R (row-major 3x3) and p give the frame's pose
-  // in the root link frame at the sample's stamp (from tf); NULL if tf could
+  // in world_frame() at the sample's stamp (from tf); NULL if tf could
   // not provide it (-> kUnknownFrame). May release held joint states.
   Reason on_wrench(int input, const geometry_msgs::WrenchStamped &w,
                    const ros::Time &now, const double *R, const double *p);
@@ -176,8 +218,12 @@ class KineticsPipeline {
   double delay_seconds() const { return delay_; }
   double sample_interval() const { return h_; }  // s, 0 until known (warm-up)
   const jk_model &model() const { return *model_; }
-  // The root link: the world frame (fixed base); tf lookups target it.
-  const char *root_frame() const { return model_->link_name[model_->body_link[0]]; }
+  // The URDF root link.
+  const char *root_frame() const { return model_->link_name[root_link_]; }
+  // The frame of gravity and of tf-frame wrenches: the root link (fixed base)
+  // or cfg.world_frame (moving base).
+  const char *world_frame() const { return floating_ ? cfg_.world_frame.c_str() : root_frame(); }
+  bool moving_base() const { return floating_; }
 
   // The outputs of the last sample (valid inside OutputSink::on_output and
   // until the next call).
@@ -187,6 +233,9 @@ class KineticsPipeline {
   const joint_kinetics::InducedAccelerations &induced() const { return induced_; }
   const std::vector<geometry_msgs::WrenchStamped> &reactions() const { return reactions_; }
   const visualization_msgs::MarkerArray &markers() const { return markers_; }
+  // Moving base only: the floating joint's efforts, in the root link frame
+  // about its origin (N m, N).
+  const geometry_msgs::WrenchStamped &base_residual() const { return base_residual_; }
   // Names of the moving joints in output order (model order).
   const std::vector<std::string> &joint_names() const { return names_; }
 
@@ -208,6 +257,7 @@ class KineticsPipeline {
   struct Held {
     ros::Time stamp, arrival;
     bool has_qd;
+    bool has_pose;  // moving base: the pose is in the slot's q
   };
 
   Reason reject(Reason r, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
@@ -219,6 +269,8 @@ class KineticsPipeline {
   bool names_changed(const sensor_msgs::JointState &js) const;
   Reason resolve_names(const sensor_msgs::JointState &js);
   bool inputs_ready(const ros::Time &t) const;
+  Reason take_pose(int slot);
+  void base_velocity();
   Reason release(const ros::Time &now, bool force_one);
   Reason process(int slot);
   Reason compute(const ros::Time &t, const double *q_raw);
@@ -235,9 +287,14 @@ class KineticsPipeline {
   jk_data *data_ = nullptr;
   PipelineConfig cfg_;
   OutputSink *sink_;
-  int nv_;
+  BasePoseSource *base_;
+  bool floating_;
+  int root_link_;
+  int nq_, nv_;                         // model coordinates
+  int nj_;                              // output joints (the moving URDF joints)
   std::vector<std::string> names_;      // moving joints, model order
   std::vector<int> body_of_;            // per output joint: body index
+  std::vector<int> jq_, jv_;            // per output joint: position / velocity index
 
   // name resolution: current message layout
   std::vector<std::string> msg_names_;  // the name list last resolved
@@ -252,26 +309,29 @@ class KineticsPipeline {
   double h_ = 0.0, delay_ = 0.0;
   bool filter_on_ = false;
   jk_butter bw_{};
-  std::vector<jk_butter_state> fq_, fv_;  // per joint: position / velocity low-pass
-  std::vector<jk_causal_vdiff> dq_, dv_;  // per joint: q -> qd, qd -> qdd
+  std::vector<jk_butter_state> fq_, fv_;  // per q coordinate / per joint: low-pass
+  std::vector<jk_causal_vdiff> dq_, dv_;  // per q coordinate: dq/dt; per v coordinate: qdd
+  std::array<double, 4> prev_quat_{{0.0, 0.0, 0.0, 1.0}};  // last base quaternion taken
+  char why_[256] = "";  // the pose source's reason
   bool prev_has_qd_ = false;
   ros::Time prev_t_;  // stamp of the previous processed sample
   std::array<double, kRateWindow> intervals_{};  // warm-up: intervals so far
   int nintervals_ = 0;
   // warm-up with low-pass: the samples since the reset, replayed once h is known
-  std::vector<double> warm_q_, warm_qd_;  // (kRateWindow + 1) x nv
+  std::vector<double> warm_q_, warm_qd_;  // (kRateWindow + 1) x nq, x nv
   std::vector<char> warm_has_qd_;
 
   // held joint states (ring of kHeldCapacity), values in model order
   std::vector<Held> held_;
-  std::vector<double> held_q_, held_qd_;  // kHeldCapacity x nv
+  std::vector<double> held_q_, held_qd_;  // kHeldCapacity x nq, x nv
   int held_head_ = 0, held_size_ = 0;
 
   std::vector<WrenchInput> inputs_;
 
   // work arrays (model sized)
-  std::vector<double> q_, qd_, qdd_, tau_, grav_, cor_, ext_, inert_, zero_,
-      fext_, wf_, induced_out_, power_;
+  std::vector<double> q_, rate_;  // nq: positions used, their time derivatives
+  std::vector<double> qd_, qdd_, tau_, grav_, cor_, ext_, inert_, zero_, fext_, wf_,
+      induced_out_, power_;
   std::vector<double> wworld_;  // per input [n_O; f] in the world, about its origin
   std::vector<int> wbody_;
 
@@ -282,6 +342,7 @@ class KineticsPipeline {
   joint_kinetics::InducedAccelerations induced_;
   std::vector<geometry_msgs::WrenchStamped> reactions_;
   visualization_msgs::MarkerArray markers_;
+  geometry_msgs::WrenchStamped base_residual_;
 
   long counts_[static_cast<int>(Reason::kCount)] = {};
   long outputs_ = 0, drops_ = 0;

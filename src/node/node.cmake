@@ -43,9 +43,10 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   find_package(GTest REQUIRED)
   # the same tests twice: plainly (also under the sanitizers), and with the
   # counting malloc of the no-allocation proof (never under ASan, which owns
-  # malloc: scripts/test.sh excludes it by name)
+  # malloc: scripts/test.sh excludes it by name); the moving-base tests are
+  # built into the same programs
   foreach(name test_kinetics_pipeline test_kinetics_pipeline_alloc)
-    add_executable(${name} test/test_kinetics_pipeline.cpp)
+    add_executable(${name} test/test_kinetics_pipeline.cpp test/test_kinetics_pipeline_base.cpp)
     target_link_libraries(${name} jk_pipeline GTest::gtest GTest::gtest_main pthread)
     target_include_directories(${name} PRIVATE test)
     target_compile_definitions(${name} PRIVATE JK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
