@@ -8,7 +8,9 @@
 # joint-state sample's positions) or any tf2 frame (e.g. a static force-plate
 # frame; looked up without waiting at the wrench stamp, else the latest
 # transform if no older than wrench_max_age; otherwise the sample is rejected).
-# Example: [{topic: force_plate/wrench, link: hand}]
+# An entry may add max_age: SECONDS, that input's own wrench_max_age (e.g. a
+# 1 kHz force plate 0.005, a slow sensor 0.1; default and 0: wrench_max_age).
+# Example: [{topic: force_plate/wrench, link: hand}, {topic: grf, link: foot_r, max_age: 0.005}]
 external_wrenches: []
 
 # Gravity in the world frame (m/s^2): the URDF root link frame, or
@@ -60,8 +62,8 @@ filter_order: 2
 # a timing break); intervals above 2 count the missing samples as drops.
 sample_rate_hz: 0.0
 
-# A wrench input with no sample within this many seconds of a joint-state
-# stamp is stale at that stamp. Samples that bracket the stamp within it are
+# A wrench input with no sample within this many seconds (or its own
+# max_age) of a joint-state stamp is stale at that stamp. Samples that bracket the stamp within it are
 # interpolated linearly; a single one within it is used as it is.
 wrench_max_age: 0.05
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -600,6 +601,339 @@ TEST(Pipeline, LowPassDelayShiftsTheStampAndMatchesARamp) {
     EXPECT_NEAR(p.efforts().velocity[k], rate, 1e-8);
     EXPECT_NEAR(p.kinetics().acceleration[k], 0.0, 1e-6);
   }
+}
+
+// Every output of one moving sample against the core, each part computed its
+// own way: the split by jk_rnea with qd = 0 and/or qdd = 0 (not the pipeline's
+// jk_gravity / jk_coriolis / jk_crba), the induced accelerations through M
+// from jk_crba (not their solve), reactions as the oracle's d->f, powers as
+// effort x velocity, markers by the sign of the power. The motion is quadratic
+// in time, for which the three-point differentiator is exact from the fifth
+// sample (three positions per velocity, three velocities per acceleration).
+// Tolerances: rounding. Efforts of order 30 N m (1e-9 of the largest, as in
+// expect_efforts); velocities differ from the truth by ulps of q over h = 10
+// ms times the stencil's 4 (1e-13: 1e-9 allowed), accelerations by that over
+// h again (1e-11: 1e-8); M times a column of the induced accelerations sums
+// nv products of entries up to ~1e3 (M^-1 of the light hand), 1e-9 of the
+// largest term.
+TEST(Pipeline, EveryOutputOfAMovingSampleAgreesWithTheCore) {
+  CountingSink sink;
+  jk::PipelineConfig cfg = two_inputs();
+  cfg.publish_induced = true;
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  const double a[7] = {0.9, -1.2, 0.7, -0.8, 1.5, -0.6, 1.1}, b[7] = {-2.0, 1.5, 3.0, -1.0, 0.5, 2.5, -3.0};
+  auto motion = [&](double s, std::vector<double> &q, std::vector<double> &qd, std::vector<double> &qdd) {
+    for (int k = 0; k < 7; k++) {
+      q[k] = kPose[k] + a[k] * s + b[k] * s * s;
+      qd[k] = a[k] + 2 * b[k] * s;
+      qdd[k] = 2 * b[k];
+    }
+  };
+  std::vector<double> q(7), qd(7), qdd(7);
+  const int n = 6;
+  for (int i = 0; i < n; i++) {
+    const double t = 200.0 + 0.01 * i;
+    motion(0.01 * i, q, qd, qdd);
+    ASSERT_EQ(p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr), Reason::kNone);
+    ASSERT_EQ(p.on_wrench(1, wrench(t, "plate", kPlateWrench), ros::Time(t), kRot30z, kPlatePos), Reason::kNone);
+    ASSERT_EQ(p.on_joint_state(joint_state(t, q), ros::Time(t)), Reason::kNone) << p.message();
+  }
+  ASSERT_EQ(sink.n, n);
+  const ros::Time stamp(200.0 + 0.01 * (n - 1));
+
+  // the core at the analytic state; hand and plate wrench separately too
+  Oracle o, hand, plate;
+  o.add_link_wrench("hand", kHandWrench);
+  o.add_frame_wrench("upper_arm", kRot30z, kPlatePos, kPlateWrench, q);
+  hand.add_link_wrench("hand", kHandWrench);
+  plate.add_frame_wrench("upper_arm", kRot30z, kPlatePos, kPlateWrench, q);
+  const jk_model *m = o.m.get();
+  const std::vector<double> zero(7, 0.0);
+  auto rnea = [&](const std::vector<double> &v, const std::vector<double> &acc, const std::vector<double> *fext) {
+    std::vector<double> tau(7);
+    EXPECT_EQ(jk_rnea(m, o.d, q.data(), v.data(), acc.data(), fext ? fext->data() : nullptr, tau.data()), JK_OK);
+    return tau;
+  };
+  const std::vector<double> G = rnea(zero, zero, nullptr);
+  const std::vector<double> qd_only = rnea(qd, zero, nullptr), qdd_only = rnea(zero, qdd, nullptr);
+  const std::vector<double> ext_all = rnea(zero, zero, &o.fext), ext_hand = rnea(zero, zero, &hand.fext),
+                            ext_plate = rnea(zero, zero, &plate.fext);
+  const std::vector<double> tau = rnea(qd, qdd, &o.fext);  // last: o.d->f are its reactions
+  double scale = 1.0;
+  for (double x : tau) scale = std::max(scale, std::abs(x));
+  const double tol = 1e-9 * scale;
+
+  const sensor_msgs::JointState &e = p.efforts();
+  const joint_kinetics::JointKinetics &k = p.kinetics();
+  const joint_kinetics::JointPowers &pw = p.powers();
+  EXPECT_EQ(e.header.stamp, stamp);
+  EXPECT_EQ(k.header.stamp, stamp);
+  EXPECT_EQ(pw.header.stamp, stamp);
+  EXPECT_EQ(k.name, kJoints);
+  EXPECT_EQ(pw.name, kJoints);
+  int generating = 0, absorbing = 0;
+  for (int j = 0; j < 7; j++) {
+    const std::string &J = kJoints[j];
+    EXPECT_EQ(e.position[j], q[j]) << J;
+    EXPECT_EQ(k.position[j], q[j]) << J;
+    EXPECT_NEAR(e.velocity[j], qd[j], 1e-9) << J;
+    EXPECT_EQ(k.velocity[j], e.velocity[j]) << J;
+    EXPECT_NEAR(k.acceleration[j], qdd[j], 1e-8) << J;
+    EXPECT_NEAR(e.effort[j], tau[j], tol) << J;
+    EXPECT_EQ(k.effort[j], e.effort[j]) << J;
+    EXPECT_NEAR(k.effort_gravity[j], G[j], tol) << J;
+    EXPECT_NEAR(k.effort_velocity[j], qd_only[j] - G[j], tol) << J;
+    EXPECT_NEAR(k.effort_inertial[j], qdd_only[j] - G[j], tol) << J;
+    EXPECT_NEAR(k.effort_external[j], ext_all[j] - G[j], tol) << J;
+    EXPECT_NEAR(k.effort_inertial[j] + k.effort_velocity[j] + k.effort_gravity[j] + k.effort_external[j],
+                k.effort[j], tol)
+        << J;
+    EXPECT_EQ(pw.power[j], e.effort[j] * e.velocity[j]) << J;
+    EXPECT_EQ(k.power[j], pw.power[j]) << J;
+    generating += pw.power[j] > 0;
+    absorbing += pw.power[j] < 0;
+  }
+  ASSERT_GT(generating, 0) << "the motion must both generate and absorb power for the colours to be tested";
+  ASSERT_GT(absorbing, 0);
+
+  // reactions: the full RNEA's transmitted wrenches, in the child link frame
+  for (int j = 0; j < 7; j++) {
+    const int body = m->dof_body[j];
+    const auto &r = p.reactions()[j];
+    EXPECT_EQ(r.header.frame_id, m->link_name[m->body_link[body]]) << kJoints[j];
+    EXPECT_EQ(r.header.stamp, stamp);
+    const double got[6] = {r.wrench.torque.x, r.wrench.torque.y, r.wrench.torque.z,
+                           r.wrench.force.x,  r.wrench.force.y,  r.wrench.force.z};
+    for (int c = 0; c < 6; c++) EXPECT_NEAR(got[c], o.d->f[6 * body + c], 1e-9 * 50) << kJoints[j] << " " << c;
+  }
+
+  // markers: one arrow per joint along its axis, length |effort| x marker_scale,
+  // pointing with the effort; red generation, blue absorption
+  ASSERT_EQ(p.markers().markers.size(), 7u);
+  for (int j = 0; j < 7; j++) {
+    const visualization_msgs::Marker &mk = p.markers().markers[j];
+    const int body = m->dof_body[j];
+    EXPECT_EQ(mk.header.frame_id, m->link_name[m->body_link[body]]);
+    EXPECT_EQ(mk.header.stamp, stamp);
+    EXPECT_EQ(mk.id, j);
+    EXPECT_EQ(mk.type, visualization_msgs::Marker::ARROW);
+    ASSERT_EQ(mk.points.size(), 2u);
+    const double *axis = &m->body_axis[3 * body];
+    const double tip[3] = {mk.points[1].x, mk.points[1].y, mk.points[1].z};
+    const double along = tip[0] * axis[0] + tip[1] * axis[1] + tip[2] * axis[2];
+    const double norm = std::sqrt(tip[0] * tip[0] + tip[1] * tip[1] + tip[2] * tip[2]);
+    EXPECT_NEAR(along, cfg.marker_scale * e.effort[j], 1e-12) << kJoints[j];
+    EXPECT_NEAR(norm, std::abs(along), 1e-12) << kJoints[j] << ": not along the axis";
+    const bool gen = pw.power[j] > 0;
+    EXPECT_EQ(mk.color.r, gen ? 1.0f : 0.0f) << kJoints[j];
+    EXPECT_EQ(mk.color.b, gen ? 0.0f : 1.0f) << kJoints[j];
+    EXPECT_EQ(mk.color.g, 0.0f) << kJoints[j];
+    EXPECT_EQ(mk.color.a, 1.0f);
+  }
+
+  // induced accelerations: M times each group of columns is the effort part
+  // it comes from; the columns sum to the acceleration used
+  const joint_kinetics::InducedAccelerations &ia = p.induced();
+  EXPECT_EQ(ia.header.stamp, stamp);
+  EXPECT_EQ(ia.name, kJoints);
+  const size_t ns = 7 + 2 + 2;
+  ASSERT_EQ(ia.source.size(), ns);
+  ASSERT_EQ(ia.acceleration.size(), 7 * ns);
+  EXPECT_EQ(ia.source[0], "effort:" + kJoints[0]);
+  EXPECT_EQ(ia.source[7], "gravity");
+  EXPECT_EQ(ia.source[8], "velocity");
+  EXPECT_EQ(ia.source[10], "wrench:plate_wrench");
+  ASSERT_EQ(jk_crba(m, o.d, q.data()), JK_OK);
+  // M x (sum of the columns in [from, to)) at row i
+  double biggest = 0.0;
+  for (double x : ia.acceleration) biggest = std::max(biggest, std::abs(x));
+  auto M_times = [&](size_t from, size_t to, int i) {
+    double s = 0.0;
+    for (int c = 0; c < 7; c++)
+      for (size_t src = from; src < to; src++) s += o.d->M[i * 7 + c] * ia.acceleration[c * ns + src];
+    return s;
+  };
+  for (int i = 0; i < 7; i++) {
+    const std::string &J = kJoints[i];
+    EXPECT_NEAR(M_times(0, 7, i), tau[i], tol) << J << ": effort columns";
+    EXPECT_NEAR(M_times(7, 8, i), -G[i], tol) << J << ": gravity column";
+    EXPECT_NEAR(M_times(8, 9, i), -(qd_only[i] - G[i]), tol) << J << ": velocity column";
+    EXPECT_NEAR(M_times(9, 10, i), -(ext_hand[i] - G[i]), tol) << J << ": hand wrench column";
+    EXPECT_NEAR(M_times(10, 11, i), -(ext_plate[i] - G[i]), tol) << J << ": plate wrench column";
+    double sum = 0.0;
+    for (size_t src = 0; src < ns; src++) sum += ia.acceleration[i * ns + src];
+    EXPECT_NEAR(sum, k.acceleration[i], 1e-9 * std::max(1.0, biggest)) << J << ": columns sum to the acceleration";
+  }
+}
+
+// "Nothing non-finite is ever published": finite inputs of any size (huge
+// positions, velocities and wrenches) among a smooth low-passed stream.
+// Every output is checked whole when it is delivered; a sample whose results
+// overflow is rejected, and the stream recovers at once (the chains restart,
+// the low-pass keeps nothing of it): every normal sample 3 or more after a
+// huge one is published.
+struct FiniteSink : jk::OutputSink {
+  const jk::KineticsPipeline *p = nullptr;
+  long n = 0, bad = 0;
+  ros::Time last;
+  static bool all(const std::vector<double> &v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  }
+  void on_output() override {
+    n++;
+    last = p->efforts().header.stamp;
+    const auto &k = p->kinetics();
+    bool ok = all(p->efforts().position) && all(p->efforts().velocity) && all(p->efforts().effort) &&
+              all(p->powers().power) && all(k.position) && all(k.velocity) && all(k.acceleration) &&
+              all(k.effort) && all(k.effort_inertial) && all(k.effort_velocity) && all(k.effort_gravity) &&
+              all(k.effort_external) && all(k.power) && all(p->induced().acceleration);
+    for (const auto &r : p->reactions()) {
+      const auto &w = r.wrench;
+      ok = ok && all({w.torque.x, w.torque.y, w.torque.z, w.force.x, w.force.y, w.force.z});
+    }
+    for (const auto &mk : p->markers().markers)
+      for (const auto &pt : mk.points) ok = ok && all({pt.x, pt.y, pt.z});
+    bad += !ok;
+  }
+};
+
+TEST(Pipeline, HugeInputsNeverPublishNonFiniteAndTheStreamRecovers) {
+  FiniteSink sink;
+  jk::PipelineConfig cfg;
+  cfg.sample_rate_hz = 1000.0;
+  cfg.cutoff_hz = 6.0;
+  cfg.publish_induced = true;
+  cfg.wrenches = {{"hand_wrench", "hand"}};
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  sink.p = &p;
+  // every 40 samples one huge input, of these kinds in turn
+  const char *const kinds[] = {"position 1e300", "position 1e150", "velocity 1e110", "velocity 1e200",
+                               "force 1e300",    "force 1e307",    "moment 1e250",   "position nan"};
+  const int nkinds = sizeof kinds / sizeof kinds[0], period = 40;
+  int since_huge = 1000, missed = 0;
+  for (int i = 0; i < period * nkinds + period; i++) {
+    const double t = 300.0 + 0.001 * i;
+    std::vector<double> q = kPose;
+    for (int j = 0; j < 7; j++) q[j] += 0.3 * std::sin(2.0 * t + j);
+    double w[6];
+    std::copy(kHandWrench, kHandWrench + 6, w);
+    sensor_msgs::JointState js = joint_state(t, q);
+    const int kind = i % period == period / 2 ? i / period : -1;
+    if (kind >= 0 && kind < nkinds) {
+      switch (kind) {
+        case 0: js.position[3] = 1e300; break;
+        case 1: js.position[1] = -1e150; break;
+        case 2: js.velocity.assign(7, 1e110); break;
+        case 3: js.velocity.assign(7, -1e200); break;
+        case 4: w[5] = 1e300; break;
+        case 5: w[3] = -1e307; break;
+        case 6: w[0] = 1e250; break;
+        default: js.position[0] = NAN;
+      }
+      since_huge = 0;
+    } else {
+      since_huge++;
+    }
+    p.on_wrench(0, wrench(t, "hand", w), ros::Time(t), nullptr, nullptr);
+    const long before = sink.n;
+    p.on_joint_state(js, ros::Time(t));
+    if (since_huge >= 3 && sink.n == before) {
+      missed++;
+      ADD_FAILURE() << "sample " << i << " (" << since_huge << " after a huge one) not published: " << p.message();
+    }
+  }
+  EXPECT_EQ(sink.bad, 0) << "outputs with NaN or Inf published";
+  EXPECT_EQ(missed, 0);
+  EXPECT_GE(p.count(Reason::kNonFinite), 4) << "overflowing samples must be rejected";
+  EXPECT_GT(sink.n, period * nkinds);
+}
+
+// Each input's own max_age: a 1 kHz force plate may be trusted for 5 ms, a
+// slow sensor for 100 ms. At a stamp 20 ms after both inputs' last samples
+// the first is stale (treated as no contact), the second still used.
+TEST(Pipeline, EachWrenchInputHasItsOwnMaxAge) {
+  CountingSink sink;
+  jk::PipelineConfig cfg = two_inputs();
+  cfg.wrenches[0].max_age = 0.005;
+  cfg.wrenches[1].max_age = 0.1;
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  EXPECT_EQ(p.max_age(0), 0.005);
+  EXPECT_EQ(p.max_age(1), 0.1);
+  ASSERT_EQ(p.on_wrench(0, wrench(400.0, "hand", kHandWrench), ros::Time(400.0), nullptr, nullptr), Reason::kNone);
+  ASSERT_EQ(p.on_wrench(1, wrench(400.0, "plate", kPlateWrench), ros::Time(400.0), kRot30z, kPlatePos),
+            Reason::kNone);
+  EXPECT_EQ(p.on_joint_state(joint_state(400.02, kPose), ros::Time(400.02)), Reason::kStaleWrench);
+  EXPECT_NE(std::strstr(p.message(), "'hand_wrench': no sample within max_age 0.005 s"), nullptr) << p.message();
+  EXPECT_EQ(p.stale(0), 1);
+  EXPECT_EQ(p.stale(1), 0);
+  ASSERT_EQ(sink.n, 1);
+  Oracle plate_only;
+  plate_only.add_frame_wrench("upper_arm", kRot30z, kPlatePos, kPlateWrench, kPose);
+  expect_efforts(p.efforts().effort, plate_only.static_efforts(kPose));
+  // 0 = the node-wide wrench_max_age; negative is refused, naming the entry
+  jk::PipelineConfig c2 = two_inputs();
+  EXPECT_EQ(jk::KineticsPipeline(arm(), c2, &sink).max_age(1), c2.wrench_max_age);
+  c2.wrenches[1].max_age = -1;
+  try {
+    jk::KineticsPipeline bad(arm(), c2, &sink);
+    ADD_FAILURE() << "negative max_age accepted";
+  } catch (const std::invalid_argument &e) {
+    EXPECT_NE(std::strstr(e.what(), "external_wrenches[1]: max_age"), nullptr) << e.what();
+  }
+}
+
+// "Positions and wrenches pass through the same low-pass": a ramp in the
+// joint positions and a ramp in a force-plate wrench (a tf frame: its world
+// wrench is linear in time too), low-passed at 6 Hz. After the transient
+// (3 s, 80 time constants) both are their ramps at the output stamp (input
+// stamp - delay), so the efforts equal the core's at the delayed positions
+// with the wrench of the delayed time; an unfiltered wrench would be that of
+// the input stamp, 37.5 ms later (checked to be off by more than 1e-3 N m,
+// 1e5 times the tolerance). Tolerance 1e-8 N m: the ramps' filtered values to
+// ~1e-9 (stamp rounding 1 ns times the rates), through efforts of order 10.
+TEST(Pipeline, LowPassDelaysWrenchesLikePositions) {
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.sample_rate_hz = 1000.0;
+  cfg.cutoff_hz = 6.0;
+  cfg.wrenches = {{"plate_wrench", "upper_arm"}};
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  const double rate = 0.2, t0 = 500.0;  // rad/s; the wrench grows by 100 %/s
+  auto w_at = [&](double t, double w[6]) {
+    for (int c = 0; c < 6; c++) w[c] = kPlateWrench[c] * (1.0 + (t - t0));
+  };
+  for (int i = 0; i <= 3000; i++) {
+    const double t = t0 + 0.001 * i;
+    std::vector<double> q = kPose;
+    for (double &x : q) x += rate * (t - t0);
+    double w[6];
+    w_at(t, w);
+    ASSERT_EQ(p.on_wrench(0, wrench(t, "plate", w), ros::Time(t), kRot30z, kPlatePos), Reason::kNone);
+    ASSERT_EQ(p.on_joint_state(joint_state(t, q), ros::Time(t)), Reason::kNone) << p.message();
+  }
+  const double s = p.efforts().header.stamp.toSec();
+  EXPECT_NEAR(s, t0 + 3.0 - p.delay_seconds(), 1e-6);
+  std::vector<double> q = kPose;
+  for (double &x : q) x += rate * (s - t0);
+  double w[6];
+  w_at(s, w);
+  Oracle o;
+  o.add_frame_wrench("upper_arm", kRot30z, kPlatePos, w, q);
+  std::vector<double> qd(7, rate), qdd(7, 0.0), tau(7);
+  ASSERT_EQ(jk_rnea(o.m.get(), o.d, q.data(), qd.data(), qdd.data(), o.fext.data(), tau.data()), JK_OK);
+  for (int k = 0; k < 7; k++) {
+    EXPECT_NEAR(p.efforts().position[k], q[k], 1e-8) << kJoints[k];
+    EXPECT_NEAR(p.efforts().effort[k], tau[k], 1e-8) << kJoints[k];
+  }
+  // the same filter, not merely some filter: unfiltered the wrench would be w(s + delay)
+  double w_now[6];
+  w_at(s + p.delay_seconds(), w_now);
+  Oracle late;
+  late.add_frame_wrench("upper_arm", kRot30z, kPlatePos, w_now, q);
+  ASSERT_EQ(jk_rnea(late.m.get(), late.d, q.data(), qd.data(), qdd.data(), late.fext.data(), tau.data()), JK_OK);
+  double off = 0.0;
+  for (int k = 0; k < 7; k++) off = std::max(off, std::abs(p.efforts().effort[k] - tau[k]));
+  EXPECT_GT(off, 1e-3) << "the test must tell a filtered wrench from an unfiltered one";
 }
 
 #ifdef JK_COUNT_ALLOC

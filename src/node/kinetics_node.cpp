@@ -45,9 +45,10 @@ std::vector<WrenchInputConfig> read_wrench_inputs(const ros::NodeHandle &pnh) {
     if (e.getType() != XmlRpc::XmlRpcValue::TypeStruct || !e.hasMember("topic") || !e.hasMember("link") ||
         e["topic"].getType() != XmlRpc::XmlRpcValue::TypeString ||
         e["link"].getType() != XmlRpc::XmlRpcValue::TypeString)
-      throw std::invalid_argument(at + ": must be {topic: STRING, link: STRING}");
+      throw std::invalid_argument(at + ": must be {topic: STRING, link: STRING[, max_age: SECONDS]}");
     out.push_back({static_cast<std::string>(e["topic"]), static_cast<std::string>(e["link"])});
     if (out.back().topic.empty()) throw std::invalid_argument(at + ": empty topic");
+    if (e.hasMember("max_age")) out.back().max_age = number(e["max_age"], at + ".max_age");
   }
   return out;
 }
@@ -168,7 +169,7 @@ void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::Cons
     return;
   }
   // a tf frame: at the stamp (static frames succeed at any time), else the
-  // latest transform if it is no older than wrench_max_age; never waits
+  // latest transform if it is no older than the input's max_age; never waits
   const std::string root = pipeline_->world_frame();
   geometry_msgs::TransformStamped T;
   bool ok = false;
@@ -177,7 +178,7 @@ void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::Cons
     ok = true;
   } else if (tf_.canTransform(root, msg->header.frame_id, ros::Time(0))) {
     T = tf_.lookupTransform(root, msg->header.frame_id, ros::Time(0));
-    ok = std::abs((msg->header.stamp - T.header.stamp).toSec()) <= cfg_.wrench_max_age;
+    ok = std::abs((msg->header.stamp - T.header.stamp).toSec()) <= pipeline_->max_age(input);
   }
   if (!ok) {
     report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));

@@ -104,6 +104,10 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     WrenchInput &in = inputs_[i];
     in.link = link_index(*m, cfg.wrenches[i].link);
     in.body = m->link_body[in.link];
+    const double age = cfg.wrenches[i].max_age;
+    require(std::isfinite(age) && age >= 0,
+            "external_wrenches[" + std::to_string(i) + "]: max_age must be >= 0 (0: wrench_max_age)");
+    in.max_age = age > 0 ? age : cfg.wrench_max_age;
     if (in.body == 0)  // only with a fixed base
       throw UrdfError("external_wrenches[" + std::to_string(i) + "]: link '" +
                       cfg.wrenches[i].link +
@@ -126,6 +130,7 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
   rate_.assign(nq_, 0.0);
   for (auto *v : {&qd_, &qdd_, &tau_, &grav_, &cor_, &ext_, &inert_, &zero_, &power_}) v->assign(nv_, 0.0);
   fext_.assign(6 * m->nbody, 0.0);
+  react_.assign(6 * m->nbody, 0.0);
   wf_.assign(6 * nw, 0.0);
   wworld_.assign(6 * nw, 0.0);
   const int nsrc = nv_ + 2 + nw;
@@ -534,7 +539,7 @@ bool KineticsPipeline::align(int input, const ros::Time &t, double w[6]) {
     }
     b = idx;
   }
-  const double max_age = cfg_.wrench_max_age;
+  const double max_age = in.max_age;
   const double da = a >= 0 ? (t - in.ring[a].stamp).toSec() : INFINITY;
   const double db = b >= 0 ? (in.ring[b].stamp - t).toSec() : INFINITY;
   const bool a_ok = da <= max_age, b_ok = db <= max_age;
@@ -564,8 +569,8 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
       if (!align(i, t, w)) {
         in.stale++;
         event = reject(Reason::kStaleWrench,
-                       "wrench '%s': no sample within wrench_max_age %.3f s of stamp %.9f: %s",
-                       cfg_.wrenches[i].topic.c_str(), cfg_.wrench_max_age, t.toSec(),
+                       "wrench '%s': no sample within max_age %.3f s of stamp %.9f: %s",
+                       cfg_.wrenches[i].topic.c_str(), in.max_age, t.toSec(),
                        cfg_.stale_skip ? "nothing published" : "treated as no contact");
         if (cfg_.stale_skip) {
           in.filt_ready = false;
@@ -597,14 +602,12 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
     }
   }
 
-  // effort split; the full RNEA runs last so that data_->f holds its reactions
+  // effort split, then the full RNEA (its d->f are the reactions, kept before
+  // jk_induced reuses d), then the induced accelerations of this sample's tau
   int rc = jk_gravity(m, data_, q_.data(), grav_.data());
   if (rc == JK_OK) rc = jk_coriolis(m, data_, q_.data(), qd_.data(), cor_.data());
   if (rc == JK_OK) rc = jk_rnea(m, data_, q_.data(), zero_.data(), zero_.data(), fext_.data(), ext_.data());
   if (rc == JK_OK) rc = jk_crba(m, data_, q_.data());
-  if (rc == JK_OK && cfg_.publish_induced)
-    rc = jk_induced(m, data_, q_.data(), qd_.data(), tau_.data(), nw, wbody_.data(), wf_.data(),
-                    induced_out_.data());
   if (rc == JK_OK) {
     for (int i = 0; i < nv_; i++) {
       double s = 0.0;
@@ -614,20 +617,42 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
     }
     rc = jk_rnea(m, data_, q_.data(), qd_.data(), qdd_.data(), fext_.data(), tau_.data());
   }
-  bool finite = rc == JK_OK;
-  for (int k = 0; k < nv_ && finite; k++)
-    finite = std::isfinite(tau_[k]) && std::isfinite(inert_[k]) && std::isfinite(ext_[k]) &&
-             std::isfinite(qd_[k]) && std::isfinite(qdd_[k]);
-  if (!finite)
+  if (rc == JK_OK) std::copy(data_->f, data_->f + 6 * m->nbody, react_.begin());
+  if (rc == JK_OK && cfg_.publish_induced)
+    rc = jk_induced(m, data_, q_.data(), qd_.data(), tau_.data(), nw, wbody_.data(), wf_.data(),
+                    induced_out_.data());
+  if (rc == JK_OK) jk_joint_power(m, tau_.data(), qd_.data(), power_.data());
+  if (rc != JK_OK || !outputs_finite()) {
+    // the filters and differentiators hold the values that overflowed (an
+    // IIR keeps them for long): the next sample starts the chains afresh
+    restart();
     return reject(Reason::kNonFinite, "joint_states at %.9f: dynamics failed (%s): nothing published",
                   t.toSec(), rc == JK_OK ? "non-finite result" : data_->error);
-  jk_joint_power(m, tau_.data(), qd_.data(), power_.data());
+  }
 
   // values refer to the stamp minus the low-pass delay
   fill(t.toSec() > delay_ ? t - ros::Duration(delay_) : t);
   outputs_++;
   if (sink_) sink_->on_output();
   return event;
+}
+
+// Every value fill() publishes, before it does: finite inputs can still
+// overflow (a velocity of 1e110 rad/s gives efforts of ~1e220 and powers of inf).
+bool KineticsPipeline::outputs_finite() const {
+  auto ok = [](const std::vector<double> &v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return std::isfinite(x); });
+  };
+  if (!ok(q_) || !ok(qd_) || !ok(qdd_) || !ok(tau_) || !ok(inert_) || !ok(cor_) || !ok(grav_) ||
+      !ok(ext_) || !ok(power_))
+    return false;
+  for (int k = 0; k < nj_; k++)
+    for (int c = 0; c < 6; c++)
+      if (!std::isfinite(react_[6 * body_of_[k] + c])) return false;
+  if (cfg_.publish_induced && !ok(induced_out_)) return false;
+  for (int k = 0; k < nj_; k++)
+    if (!std::isfinite(tau_[jv_[k]] * cfg_.marker_scale)) return false;  // arrow length
+  return true;
 }
 
 void KineticsPipeline::fill(const ros::Time &stamp) {
@@ -646,7 +671,7 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
     powers_.power[k] = kinetics_.power[k] = power_[iv];
 
     const int b = body_of_[k];
-    const double *f = &data_->f[6 * b];
+    const double *f = &react_[6 * b];
     geometry_msgs::WrenchStamped &r = reactions_[k];
     r.header.stamp = stamp;
     r.wrench.torque.x = f[0];

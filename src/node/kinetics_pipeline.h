@@ -47,7 +47,8 @@
 // to. Without low-pass the delay is 0 and the stamp is the input stamp.
 //
 // Wrench alignment. Each input keeps the last kWrenchCapacity samples. At a
-// joint-state stamp t, samples within wrench_max_age of t are candidates: the
+// joint-state stamp t, samples within the input's max_age (its own, else
+// wrench_max_age) of t are candidates: the
 // two that bracket t are interpolated linearly (if both are in the same frame),
 // otherwise the nearest candidate is taken as it is. No candidate = stale:
 // "zero" treats the input as no contact, "skip" publishes nothing for that
@@ -75,6 +76,11 @@
 // a pose at the stamp (tf has none yet) the joint state waits like one
 // waiting for wrenches (wrench_wait), then is rejected (kNoBasePose).
 //
+// Nothing non-finite is published: besides NaN and Inf in the inputs, a
+// sample any of whose outputs is not finite (finite inputs can overflow) is
+// rejected (kNonFinite), and the chains restart from rest at the next sample
+// (the low-pass would otherwise carry the overflowing values for long).
+//
 // No heap allocation in on_joint_state / on_wrench / poll once the joint name
 // list has been resolved (the first message, or a changed name list).
 #ifndef JOINT_KINETICS_KINETICS_PIPELINE_H
@@ -99,8 +105,9 @@
 namespace jk {
 
 struct WrenchInputConfig {
-  std::string topic;  // the WrenchStamped topic (names the induced-acceleration source)
-  std::string link;   // URDF link the wrench acts on (by the environment)
+  std::string topic;    // the WrenchStamped topic (names the induced-acceleration source)
+  std::string link;     // URDF link the wrench acts on (by the environment)
+  double max_age = 0.0; // s: this input's wrench_max_age; 0 = PipelineConfig::wrench_max_age
 };
 
 struct PipelineConfig {
@@ -111,7 +118,7 @@ struct PipelineConfig {
   double cutoff_hz = 0.0;       // causal Butterworth cutoff; 0 = no low-pass
   int filter_order = 2;         // 1..JK_BUTTER_MAX_ORDER
   double sample_rate_hz = 0.0;  // 0 = median of the first kRateWindow intervals
-  double wrench_max_age = 0.05; // s: candidates lie within this of the stamp
+  double wrench_max_age = 0.05; // s: candidates lie within this of the stamp (per input: max_age)
   bool stale_skip = false;      // stale wrench: false "zero", true "skip"
   double wrench_wait = 0.0;     // s of ROS time a joint state may wait for wrenches
   bool publish_induced = false; // fill InducedAccelerations
@@ -133,7 +140,7 @@ enum class Reason {
   kOutOfOrder,     // stamp earlier than the previous message of that input
   kEmptyFrame,     // wrench header.frame_id is empty
   kUnknownFrame,   // wrench frame is neither a URDF link nor transformable by tf
-  kStaleWrench,    // an input had no sample within wrench_max_age (policy "skip")
+  kStaleWrench,    // an input had no sample within its max_age (policy "skip")
   kFilterDesign,   // cutoff_hz / filter_order impossible at the sample rate
   kClockJump,      // ROS time went back: everything restarted (not a rejection)
   kTimingBreak,    // interval > kBreakIntervals h: restart (not a rejection)
@@ -194,6 +201,8 @@ class KineticsPipeline {
 
   // Is frame a URDF link (then on_wrench resolves it with the model)?
   bool is_link(const std::string &frame) const;
+  // The max_age in effect for wrench input `input` (s).
+  double max_age(int input) const { return inputs_[input].max_age; }
 
   // One sample of wrench input `input` (index into cfg.wrenches). If its
   // frame_id is not a URDF link, R (row-major 3x3) and p give the frame's pose
@@ -248,6 +257,7 @@ class KineticsPipeline {
   struct WrenchInput {
     int link = -1;  // link it acts on
     int body = -1;
+    double max_age = 0.0;            // s, resolved (> 0)
     std::vector<WrenchSample> ring;  // kWrenchCapacity
     int head = 0, size = 0;          // newest at (head - 1)
     long stale = 0;
@@ -274,6 +284,7 @@ class KineticsPipeline {
   Reason release(const ros::Time &now, bool force_one);
   Reason process(int slot);
   Reason compute(const ros::Time &t, const double *q_raw);
+  bool outputs_finite() const;
   void fill(const ros::Time &stamp);
   bool align(int input, const ros::Time &t, double w_world[6]);
   void to_world(const WrenchSample &s, double w_world[6]) const;
@@ -333,6 +344,7 @@ class KineticsPipeline {
   std::vector<double> qd_, qdd_, tau_, grav_, cor_, ext_, inert_, zero_, fext_, wf_,
       induced_out_, power_;
   std::vector<double> wworld_;  // per input [n_O; f] in the world, about its origin
+  std::vector<double> react_;   // nbody x 6: the full RNEA's d->f (joint reactions)
   std::vector<int> wbody_;
 
   // outputs

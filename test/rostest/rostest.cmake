@@ -70,3 +70,10 @@ target_include_directories(test_moving_base PRIVATE test)
 target_include_directories(test_moving_base SYSTEM PRIVATE ${tf2_ros_INCLUDE_DIRS})
 target_link_libraries(test_moving_base ${tf2_ros_LIBRARIES})
 jk_rostest(moving_base)
+
+# every output topic's content; roslaunch kinetics.launch with each bundled URDF
+jk_rostest_program(test_outputs)
+add_dependencies(test_outputs ${PROJECT_NAME}_generate_messages_cpp)
+target_include_directories(test_outputs SYSTEM PRIVATE ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+jk_rostest(outputs)
+jk_rostest(kinetics_launch)

@@ -52,10 +52,10 @@ class RobotDescription(unittest.TestCase):
         self.check("/jk_empty", ["empty"])
 
     def test_missing(self):
-        self.check("/jk_missing", [])
+        self.check("/jk_missing", ["not set"])
 
     def test_invalid(self):
-        self.check("/jk_invalid", [])
+        self.check("/jk_invalid", ["URDF"])
 
 
 if __name__ == "__main__":
