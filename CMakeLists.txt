@@ -43,6 +43,7 @@ target_compile_options(jk_adapter PRIVATE -Wall -Wextra -Wpedantic)
 
 # 3. node
 include(src/node/node.cmake)
+include(src/sim/sim.cmake)
 
 # 4. tools
 add_executable(jk_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp)

@@ -1,0 +1,83 @@
+#!/usr/bin/python3
+"""Writes data/leg3_walk_fourier.csv, the walking-like trajectory that
+jk_simulator's built-in controller tracks on urdf/leg3.urdf:
+
+    /usr/bin/python3 scripts/make_sim_trajectory.py [OUT.csv]
+
+Deterministic (a least-squares fit, no randomness).
+
+What it is. One stride (1.1 s, stance 60 %) of leg3's three joint angles as a
+truncated Fourier series, so the curve is periodic and infinitely smooth
+(C-infinity, in particular C2: no acceleration jumps where the stride
+repeats). The series are the least-squares fits of
+scripts/make_example_trial.py (same key points, same harmonics: 5 for the hip,
+6 for the knee and ankle), i.e. approximate normal-cadence ensemble averages of
+D. A. Winter, "The Biomechanics and Motor Control of Human Gait" (2nd ed.,
+1991), in leg3's signs (hip + = flexion, knee + = extension, ankle + =
+dorsiflexion; rad). Time origin t = 0 is heel strike (0 % of the cycle).
+
+One deliberate change: more ankle dorsiflexion in swing (peak 15 deg at
+88 % instead of Winter's ~0 to 2 deg). leg3's hip is fixed, so the pelvis's
+vertical motion (~5 cm, highest in mid-stance) is missing and the ground
+must be flat in the hip frame: with Winter's swing ankle the toe would scuff
+the ground that the foot presses into in stance. With this change and the
+ground at y = -0.90 m (config/sim_leg3.yaml) the commanded heel and toe
+(foot-frame x = -0.04 and 0.17 m on the sole) clear the ground by >= 11 mm
+in swing and are commanded up to ~27 mm below it in stance (heel ~10 % to
+42 %, toe ~10 % to 54 % of the cycle).
+
+File format (CSV, '#' lines are comments): one row per joint,
+    joint,period,c0,c1,s1,c2,s2,...
+meaning q(t) = c0 + sum_k (c_k cos(2 pi k t / period) + s_k sin(2 pi k t / period))
+in rad, t and period in s. Rows with fewer harmonics have trailing zeros.
+"""
+import math
+import os
+import sys
+
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from make_example_trial import ANKLE, HIP, KNEE, STRIDE  # noqa: E402
+
+# Winter's ankle in stance, more dorsiflexion in swing (header)
+SIM_ANKLE = [p for p in ANKLE if p[0] <= 62] + [(68, -6), (75, 6), (82, 13), (88, 15), (95, 5)]
+# (joint, key points in deg with Winter's clinical sign, harmonics, sign to
+# leg3's convention: knee flexion is negative there)
+JOINTS = [("hip_joint", HIP, 5, 1.0), ("knee_joint", KNEE, 6, -1.0), ("ankle_joint", SIM_ANKLE, 6, 1.0)]
+HARMONICS = max(h for _, _, h, _ in JOINTS)
+
+
+def fit(points, harmonics):
+    """Least-squares coefficients [c0, c1, s1, ...] of the periodic series
+    (period 100 %) through points; the same fit as make_example_trial's."""
+    x = np.array([p for p, _ in points]) / 100.0 * 2 * math.pi
+    y = np.array([v for _, v in points])
+    basis = np.column_stack(
+        [np.ones_like(x)] + [f(k * x) for k in range(1, harmonics + 1) for f in (np.cos, np.sin)])
+    return np.linalg.lstsq(basis, y, rcond=None)[0]
+
+
+def main():
+    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
+        os.path.dirname(os.path.abspath(__file__)), "..", "data", "leg3_walk_fourier.csv")
+    with open(out, "w") as f:
+        f.write("# leg3.urdf walking-like joint trajectory for jk_simulator (controller: trajectory).\n"
+                "# Written by scripts/make_sim_trajectory.py: least-squares truncated Fourier series\n"
+                "# through approximate normal-cadence joint angles of D. A. Winter, The Biomechanics\n"
+                "# and Motor Control of Human Gait (2nd ed., 1991), as in scripts/make_example_trial.py,\n"
+                "# with more ankle dorsiflexion in swing for toe clearance (see the script).\n"
+                "# Stride %.3f s, stance 60 %%, t = 0 at heel strike. leg3 signs, rad:\n"
+                "# q(t) = c0 + sum_k c_k cos(2 pi k t / period) + s_k sin(2 pi k t / period).\n"
+                % STRIDE)
+        cols = ["c0"] + ["%s%d" % (c, k) for k in range(1, HARMONICS + 1) for c in ("c", "s")]
+        f.write("joint,period," + ",".join(cols) + "\n")
+        for name, points, harmonics, sign in JOINTS:
+            coef = np.zeros(1 + 2 * HARMONICS)
+            coef[:1 + 2 * harmonics] = sign * np.radians(fit(points, harmonics))
+            f.write("%s,%.3f,%s\n" % (name, STRIDE, ",".join("%.12g" % c for c in coef)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,203 @@
+// Forward-dynamics simulation of a jk_model (ROS-free, C++17 on the C core):
+// the state, the ground contact, the bundled trajectory and the tracking
+// controller that jk_simulator (simulator_node.cpp) runs at a fixed rate.
+//
+// Frames and units: SI; the world frame is body 0 of the model (the URDF root
+// link frame for a fixed base). Joint vectors are in the model's velocity
+// coordinate order (jk_model_dof_name).
+//
+// Time stepping. One step of dt holds the joint efforts tau constant over
+// [t, t + dt) (a zero-order hold, what a digital controller applies). The
+// step is split into `substeps` classical RK4 steps (jk_rk4, which takes the
+// external wrench constant over its step, in body coordinates); the contact
+// wrench of each sub-step is evaluated at the sub-step's start velocity and
+// at its predicted midpoint position q + qd h/2, and held over it.
+// Why sub-steps: holding a spring-damper force over a step h is explicit
+// Euler on the contact: the held spring of a normal mode w = sqrt(k / m) adds
+// energy by ~(w h)^2 / 4 per step, and the regularised friction (slope
+// mu f_n / v_s on an effective mass m) is stable only for
+// h mu f_n / (v_s m) < 2. For leg3's foot (m ~ 1 to 4 kg) at k = 3e4 N/m,
+// f_n ~ 800 N, mu = 0.8, v_s = 0.1 m/s, h = 1 ms gives w h ~ 0.17 and a
+// friction factor up to 6 (unstable); 10 sub-steps of 0.1 ms give w h ~
+// 0.017 and <= 0.6. Why the midpoint position: a wrench held in body
+// coordinates turns with the body over the sub-step, and the spring force
+// lags the penetration; evaluated at the midpoint, both errors are second
+// order in h instead of first. The velocity is not extrapolated: an
+// extrapolated velocity makes the stiff friction mode unstable.
+//
+// Contact model. Points fixed in one link touch a ground plane (a point and a
+// unit normal n in the world). A point at world position x with velocity v
+// relative to the ground (the ground may move tangentially at
+// ground_velocity: a treadmill belt) has penetration d = (g - x).n and
+// penetration rate d' = -v.n. Its force, applied at x, is
+//   normal:     f_n = max(0, k d + c d') for d > 0, else 0 (pushes, never pulls)
+//   tangential: f_t = -mu f_n v_t / sqrt(|v_t|^2 + v_s^2),  v_t = v - (v.n) n,
+// a Coulomb friction regularised below the slip velocity v_s (viscous there,
+// so that sticking needs no state and stays stable at the step size).
+//
+// Force plate. The total contact wrench is reported like a force plate: the
+// force the ground applies to the contact link and its moment about the
+// plate origin (the ground point g), in plate axes: z = n, x = the world x
+// axis projected on the plane (the world y axis if x is within 0.1 rad of n),
+// y = z cross x. The points are where they are (slightly below the plane when
+// penetrating), so the moment is exactly that of the forces applied to the
+// link.
+//
+// Nothing allocates after construction.
+#ifndef JK_SIM_SIMULATION_H
+#define JK_SIM_SIMULATION_H
+
+#include <array>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "jk/dynamics.h"
+#include "joint_kinetics/urdf_model.h"
+
+namespace jk {
+namespace sim {
+
+// Bad configuration; the message starts with the parameter's name.
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+using Vec3 = std::array<double, 3>;
+
+struct ContactConfig {
+  // Link carrying the contact points; "" = no contact.
+  std::string link;
+  // Points in that link's frame (m); at least one when link is set.
+  std::vector<Vec3> points;
+  // Ground plane: a point on it and its normal (any length > 0, pointing out
+  // of the ground), world frame (m).
+  Vec3 ground_point{{0.0, 0.0, 0.0}};
+  Vec3 ground_normal{{0.0, 0.0, 1.0}};
+  // Tangential velocity of the ground surface (treadmill belt), world (m/s);
+  // its normal component must be 0.
+  Vec3 ground_velocity{{0.0, 0.0, 0.0}};
+  double stiffness = 3e4;      // k per point, N/m, >= 0
+  double damping = 300.0;      // c per point, N s/m, >= 0
+  double friction = 0.8;       // mu, >= 0
+  double slip_velocity = 0.1;  // v_s, m/s, > 0
+};
+
+struct SimConfig {
+  double dt = 1e-3;  // step, s, > 0
+  int substeps = 10; // RK4 sub-steps per step, >= 1 (see the header)
+  Vec3 gravity{{0.0, 0.0, -9.81}};  // world frame, m/s^2
+  ContactConfig contact;
+};
+
+// A model, its state (q, qd) at time t = steps * dt, and the contact.
+class Simulation {
+ public:
+  // Takes the model (any jk_model; its gravity is overwritten by cfg's).
+  // The state starts at the neutral configuration at rest. Throws ConfigError.
+  Simulation(ModelPtr model, const SimConfig &cfg);
+  ~Simulation();
+  Simulation(const Simulation &) = delete;
+  Simulation &operator=(const Simulation &) = delete;
+
+  const jk_model &model() const { return *model_; }
+  const SimConfig &config() const { return cfg_; }
+
+  // Sets q (nq) and qd (nv); throws ConfigError("initial state: ...") on NaN
+  // or Inf. Does not change the time.
+  void set_state(const double *q, const double *qd);
+  // Advances by dt with tau (nv, N*m or N) held. Returns JK_OK, or the core's
+  // error code (non-finite tau, singular inertia); then the state is unchanged
+  // and error() says why. Allocation-free.
+  int step(const double *tau);
+
+  const double *q() const { return q_.data(); }
+  const double *qd() const { return qd_.data(); }
+  long steps() const { return steps_; }
+  double time() const { return steps_ * cfg_.dt; }
+  const char *error() const { return data_->error; }
+
+  // Contact at the current state: the plate wrench [moment; force] (N*m, N),
+  // about the plate origin in plate axes (the force the ground applies to the
+  // contact link); zero without contact.
+  const std::array<double, 6> &plate_wrench() const { return plate_; }
+  // The plate frame in the world: rotation (row-major, plate axes in world
+  // columns) and origin.
+  const std::array<double, 9> &plate_rotation() const { return plate_R_; }
+  const Vec3 &plate_origin() const { return cfg_.contact.ground_point; }
+  bool has_contact() const { return contact_link_ >= 0; }
+
+ private:
+  // Contact forces at (q, qd) into fext (nbody x 6, body coords) and the
+  // plate wrench (6); either may be NULL. Uses data_ (world poses).
+  void contact(const double *q, const double *qd, double *fext, double *plate) const;
+
+  ModelPtr model_;
+  SimConfig cfg_;
+  jk_data *data_ = nullptr;
+  int contact_link_ = -1;
+  Vec3 normal_{{0, 0, 1}};  // unit
+  std::vector<Vec3> body_points_;  // contact points in the contact body's frame
+  std::vector<double> q_, qd_, q_tmp_, qd_tmp_, fext_;
+  std::vector<double> q_mid_;  // predicted sub-step midpoint position
+  std::array<double, 9> plate_R_{};
+  std::array<double, 6> plate_{};
+  long steps_ = 0;
+};
+
+// The bundled periodic trajectory: per joint a truncated Fourier series
+//   q(t) = c0 + sum_k c_k cos(2 pi k t / T) + s_k sin(2 pi k t / T)  (rad or m)
+// (file format: data/leg3_walk_fourier.csv, scripts/make_sim_trajectory.py).
+class Trajectory {
+ public:
+  // Reads the CSV and maps its rows to the model's velocity coordinates: every
+  // coordinate must have a row (1-dof joints only, so nq = nv). Throws
+  // ConfigError("trajectory FILE:LINE: ...").
+  static Trajectory load(const std::string &path, const jk_model &m);
+  // Direct construction: coef[dof] = {c0, c1, s1, c2, s2, ...}, period T (s).
+  Trajectory(double period, std::vector<std::vector<double>> coef);
+
+  double period() const { return period_; }
+  int size() const { return static_cast<int>(coef_.size()); }
+  // Position, velocity and acceleration at t (s); any array may be NULL.
+  void eval(double t, double *q, double *qd, double *qdd) const;
+
+ private:
+  double period_;
+  std::vector<std::vector<double>> coef_;
+};
+
+// Joint-space tracking: inverse-dynamics feed-forward at the desired state
+// plus PD feedback,
+//   tau = RNEA(q_d, qd_d, qdd_d) + kp (q_d - q) + kd (qd_d - qd),
+// without the contact wrench (the controller does not know the ground, so the
+// PD terms and the ground share the load in stance).
+class TrackingController {
+ public:
+  // kp (N*m/rad), kd (N*m s/rad) per velocity coordinate, finite and >= 0;
+  // the model is only read and must outlive the controller. Throws ConfigError.
+  TrackingController(const jk_model &m, Trajectory traj, std::vector<double> kp,
+                     std::vector<double> kd);
+  ~TrackingController();
+  TrackingController(const TrackingController &) = delete;
+  TrackingController &operator=(const TrackingController &) = delete;
+
+  // Effort at time t (s) and state (q, qd) into tau (nv). JK_OK or the core's
+  // code. Allocation-free.
+  int effort(double t, const double *q, const double *qd, double *tau);
+  const Trajectory &trajectory() const { return traj_; }
+  // Message of the last failed effort() ("" if none).
+  const char *error() const { return data_->error; }
+
+ private:
+  const jk_model &m_;
+  jk_data *data_;
+  Trajectory traj_;
+  std::vector<double> kp_, kd_, qdes_, qddes_, qdddes_;
+};
+
+}  // namespace sim
+}  // namespace jk
+
+#endif

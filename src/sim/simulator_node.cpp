@@ -1,0 +1,380 @@
+// jk_simulator: forward dynamics of robot_description (fixed base) with the
+// core's ABA and RK4 (simulation.h), stepped on a steady wall-clock timer at
+// ~rate_hz, stamped exactly t0 + k / rate_hz (ROS time at the first step).
+// Every parameter is documented in config/sim_leg3.yaml.
+//
+// Per step k, before advancing the state from t_k to t_k+1, it publishes
+//   force_plate/wrench (geometry_msgs/WrenchStamped, frame force_plate_frame):
+//       the ground's wrench on the contact link at the state of t_k, about the
+//       plate origin in plate axes (only with a contact_link);
+//   joint_states (name, position, velocity at t_k);
+//   true_efforts (the same plus effort: what is applied over [t_k, t_k+1)),
+// and once the static transform root link -> force_plate_frame on /tf_static.
+//
+// Efforts come from the built-in tracking controller (controller:
+// trajectory) or from effort_command (controller: topic; sensor_msgs/
+// JointState with every joint named once and finite efforts, held until
+// replaced). A command that is missing, older than command_timeout (wall
+// clock) or rejected (unknown or missing joint, non-finite effort) is
+// replaced by ZERO effort, with a warning at most once a second: the model
+// then moves passively under gravity and contact, it is never driven by a
+// stale or broken command.
+//
+// Allocation: the simulation step and the filling of the preallocated
+// messages allocate nothing; roscpp's publish serialises each message into a
+// buffer of its own, which it allocates.
+#include <ros/ros.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/WrenchStamped.h>
+#include <sensor_msgs/JointState.h>
+#include <tf2/LinearMath/Matrix3x3.h>
+#include <tf2/LinearMath/Quaternion.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+
+#include "simulation.h"
+
+namespace {
+
+using jk::sim::ConfigError;
+using jk::sim::Vec3;
+
+constexpr uint32_t kQueue = 1000;  // 1 s at 1 kHz
+constexpr int kMaxCatchUp = 50;    // steps per timer callback after a stall
+constexpr double kDrain = 0.5;     // s between the last step and the exit
+
+double number(const XmlRpc::XmlRpcValue &v, const std::string &what) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeDouble) return static_cast<double>(v);
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) return static_cast<int>(v);
+  throw ConfigError(what + ": not a number");
+}
+
+Vec3 vec3(const XmlRpc::XmlRpcValue &v, const std::string &what) {
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 3)
+    throw ConfigError(what + ": must be a list of 3 numbers");
+  return {{number(v[0], what + "[0]"), number(v[1], what + "[1]"), number(v[2], what + "[2]")}};
+}
+
+Vec3 param_vec3(const ros::NodeHandle &pnh, const std::string &name, const Vec3 &def) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return def;
+  return vec3(v, pnh.resolveName(name));
+}
+
+double param_double(const ros::NodeHandle &pnh, const std::string &name, double def) {
+  XmlRpc::XmlRpcValue v;
+  if (!pnh.getParam(name, v)) return def;
+  return number(v, pnh.resolveName(name));
+}
+
+// {joint: value} for every velocity coordinate of m, in model order
+std::vector<double> per_joint(const ros::NodeHandle &pnh, const std::string &name, const jk_model &m,
+                              const std::vector<std::string> &joints, bool required) {
+  const std::string full = pnh.resolveName(name);
+  XmlRpc::XmlRpcValue v;
+  std::vector<double> out(m.nv, 0.0);
+  if (!pnh.getParam(name, v)) {
+    if (required) throw ConfigError(full + ": not set (a map {joint: value} for every joint)");
+    return out;
+  }
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeStruct) throw ConfigError(full + ": must be a map {joint: value}");
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    try {
+      out[jk::joint_dof(m, it->first)] = number(it->second, full + "/" + it->first);
+    } catch (const jk::UrdfError &e) {
+      throw ConfigError(full + ": " + e.what());
+    }
+  }
+  if (required)
+    for (const std::string &j : joints)
+      if (!v.hasMember(j)) throw ConfigError(full + ": no value for joint " + j);
+  return out;
+}
+
+std::string read_robot_description(const ros::NodeHandle &nh) {
+  std::string key, xml;
+  if (!nh.searchParam("robot_description", key) || !nh.getParam(key, xml) || xml.empty())
+    throw std::runtime_error("parameter robot_description is not set or empty");
+  return xml;
+}
+
+class SimulatorNode {
+ public:
+  SimulatorNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
+    jk::ModelPtr model;
+    try {
+      model = jk::model_from_urdf_string(read_robot_description(nh_));
+    } catch (const jk::UrdfError &e) {
+      throw std::runtime_error(std::string("robot_description: ") + e.what());
+    }
+    const jk_model &m = *model;
+    if (m.nq != m.nv) throw ConfigError("robot_description: only 1-dof joints are simulated (nq != nv)");
+    for (int k = 0; k < m.nv; k++) names_.push_back(m.body_jntname[m.dof_body[k]]);
+    root_ = m.link_name[m.body_link[0]];
+
+    rate_ = param_double(pnh_, "rate_hz", 1000.0);
+    if (!std::isfinite(rate_) || rate_ <= 0) throw ConfigError(pnh_.resolveName("rate_hz") + ": must be finite and > 0");
+    jk::sim::SimConfig cfg;
+    cfg.dt = 1.0 / rate_;
+    XmlRpc::XmlRpcValue sub;
+    if (pnh_.getParam("substeps", sub)) {
+      if (sub.getType() != XmlRpc::XmlRpcValue::TypeInt)
+        throw ConfigError(pnh_.resolveName("substeps") + ": must be an integer >= 1");
+      cfg.substeps = static_cast<int>(sub);  // Simulation checks >= 1
+    }
+    cfg.gravity = param_vec3(pnh_, "gravity", cfg.gravity);
+    jk::sim::ContactConfig &c = cfg.contact;
+    pnh_.param("contact_link", c.link, c.link);
+    if (!c.link.empty()) {
+      XmlRpc::XmlRpcValue pts;
+      const std::string full = pnh_.resolveName("contact_points");
+      if (!pnh_.getParam("contact_points", pts) || pts.getType() != XmlRpc::XmlRpcValue::TypeArray)
+        throw ConfigError(full + ": must be a list of [x, y, z] points in contact_link's frame");
+      for (int i = 0; i < pts.size(); i++) c.points.push_back(vec3(pts[i], full + "[" + std::to_string(i) + "]"));
+      c.ground_point = param_vec3(pnh_, "ground_point", c.ground_point);
+      c.ground_normal = param_vec3(pnh_, "ground_normal", c.ground_normal);
+      c.ground_velocity = param_vec3(pnh_, "ground_velocity", c.ground_velocity);
+      c.stiffness = param_double(pnh_, "stiffness", c.stiffness);
+      c.damping = param_double(pnh_, "damping", c.damping);
+      c.friction = param_double(pnh_, "friction", c.friction);
+      c.slip_velocity = param_double(pnh_, "slip_velocity", c.slip_velocity);
+    }
+    pnh_.param("force_plate_frame", plate_frame_, std::string("force_plate"));
+    if (plate_frame_.empty() || plate_frame_ == root_)
+      throw ConfigError(pnh_.resolveName("force_plate_frame") + ": must be a new frame name, not empty or the root");
+    duration_ = param_double(pnh_, "duration", 0.0);
+    if (!std::isfinite(duration_) || duration_ < 0) throw ConfigError(pnh_.resolveName("duration") + ": must be >= 0 s");
+    start_delay_ = param_double(pnh_, "start_delay", 0.0);
+    if (!std::isfinite(start_delay_) || start_delay_ < 0)
+      throw ConfigError(pnh_.resolveName("start_delay") + ": must be >= 0 s");
+
+    std::string controller;
+    pnh_.param("controller", controller, std::string("trajectory"));
+    std::vector<double> q0 = per_joint(pnh_, "initial_positions", m, names_, false), qd0(m.nv, 0.0);
+    if (controller == "trajectory") {
+      std::string path;
+      if (!pnh_.getParam("trajectory", path)) throw ConfigError(pnh_.resolveName("trajectory") + ": not set (a file path)");
+      jk::sim::Trajectory traj = jk::sim::Trajectory::load(path, m);
+      traj.eval(0.0, q0.data(), qd0.data(), nullptr);  // start on the trajectory
+      ctrl_.reset(new jk::sim::TrackingController(m, traj, per_joint(pnh_, "kp", m, names_, true),
+                                                   per_joint(pnh_, "kd", m, names_, true)));
+    } else if (controller == "topic") {
+      command_timeout_ = param_double(pnh_, "command_timeout", 0.05);
+      if (!std::isfinite(command_timeout_) || command_timeout_ <= 0)
+        throw ConfigError(pnh_.resolveName("command_timeout") + ": must be > 0 s");
+      command_.assign(m.nv, 0.0);
+      seen_.assign(m.nv, 0);
+      command_sub_ = nh_.subscribe("effort_command", 10, &SimulatorNode::command_cb, this,
+                                   ros::TransportHints().tcpNoDelay());
+    } else {
+      throw ConfigError(pnh_.resolveName("controller") + ": must be \"trajectory\" or \"topic\" (got \"" + controller + "\")");
+    }
+    try {
+      sim_.reset(new jk::sim::Simulation(std::move(model), cfg));
+    } catch (const ConfigError &e) {
+      throw ConfigError(pnh_.resolveName("") + "/" + e.what());
+    }
+    sim_->set_state(q0.data(), qd0.data());
+    tau_.assign(sim_->model().nv, 0.0);
+
+    for (sensor_msgs::JointState *msg : {&states_msg_, &truth_msg_}) {
+      msg->name = names_;
+      msg->position.resize(names_.size());
+      msg->velocity.resize(names_.size());
+    }
+    truth_msg_.effort.resize(names_.size());
+    wrench_msg_.header.frame_id = plate_frame_;
+
+    states_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", kQueue);
+    truth_pub_ = nh_.advertise<sensor_msgs::JointState>("true_efforts", kQueue);
+    if (sim_->has_contact()) {
+      wrench_pub_ = nh_.advertise<geometry_msgs::WrenchStamped>("force_plate/wrench", kQueue);
+      broadcast_plate();
+    }
+    total_steps_ = duration_ > 0 ? std::lround(duration_ * rate_) : 0;
+    ROS_INFO("jk_simulator: %d joints, %g Hz x %d sub-steps, controller %s, contact %s%s, duration %g s",
+             sim_->model().nv, rate_, cfg.substeps, controller.c_str(), c.link.empty() ? "off" : "on link ",
+             c.link.c_str(), duration_);
+    timer_ = nh_.createSteadyTimer(ros::WallDuration(1.0 / rate_), &SimulatorNode::tick, this, false, false);
+    start_timer_ = nh_.createSteadyTimer(ros::WallDuration(std::max(start_delay_, 1e-3)), &SimulatorNode::begin,
+                                         this, true);
+  }
+
+ private:
+  void broadcast_plate() {
+    geometry_msgs::TransformStamped T;
+    T.header.stamp = ros::Time::now();
+    T.header.frame_id = root_;
+    T.child_frame_id = plate_frame_;
+    const Vec3 &o = sim_->plate_origin();
+    T.transform.translation.x = o[0];
+    T.transform.translation.y = o[1];
+    T.transform.translation.z = o[2];
+    const auto &R = sim_->plate_rotation();
+    tf2::Quaternion qt;
+    tf2::Matrix3x3(R[0], R[1], R[2], R[3], R[4], R[5], R[6], R[7], R[8]).getRotation(qt);
+    T.transform.rotation.x = qt.x();
+    T.transform.rotation.y = qt.y();
+    T.transform.rotation.z = qt.z();
+    T.transform.rotation.w = qt.w();
+    tf_static_.sendTransform(T);
+  }
+
+  void begin(const ros::SteadyTimerEvent &) {
+    t0_ = ros::Time::now();
+    start_ = ros::SteadyTime::now();
+    timer_.start();
+  }
+
+  void command_cb(const sensor_msgs::JointState::ConstPtr &msg) {
+    const char *problem = nullptr;
+    std::string joint;
+    std::fill(seen_.begin(), seen_.end(), 0);
+    if (msg->effort.size() != msg->name.size()) problem = "effort and name lengths differ";
+    for (size_t i = 0; !problem && i < msg->name.size(); i++) {
+      const int k = jk_model_joint(&sim_->model(), msg->name[i].c_str());
+      joint = msg->name[i];
+      if (k <= 0 || sim_->model().body_nv[k] != 1) problem = "unknown joint";
+      else if (!std::isfinite(msg->effort[i])) problem = "non-finite effort for joint";
+      else if (seen_[sim_->model().body_dofadr[k]]++) problem = "joint named twice";
+      else command_[sim_->model().body_dofadr[k]] = msg->effort[i];
+    }
+    for (int k = 0; !problem && k < sim_->model().nv; k++)
+      if (!seen_[k]) {
+        problem = "no effort for joint";
+        joint = names_[k];
+      }
+    if (problem) {
+      ROS_WARN_THROTTLE(1.0, "jk_simulator: effort_command rejected (%s %s); the previous command is held until "
+                        "command_timeout, then zero effort", problem, joint.c_str());
+      return;
+    }
+    command_tau_ = command_;
+    command_time_ = ros::SteadyTime::now();
+    have_command_ = true;
+  }
+
+  void efforts() {
+    if (ctrl_) {
+      const int rc = ctrl_->effort(sim_->time(), sim_->q(), sim_->qd(), tau_.data());
+      if (rc != JK_OK) {
+        ROS_FATAL("jk_simulator: controller failed at t = %.6f s: %s (%s)", sim_->time(), jk_strerror(rc),
+                  ctrl_->error());
+        failed_ = true;
+        ros::shutdown();
+      }
+      return;
+    }
+    if (have_command_ && (ros::SteadyTime::now() - command_time_).toSec() <= command_timeout_) {
+      tau_ = command_tau_;
+      return;
+    }
+    std::fill(tau_.begin(), tau_.end(), 0.0);
+    ROS_WARN_THROTTLE(1.0, "jk_simulator: no valid effort_command within %g s: applying zero effort",
+                      command_timeout_);
+  }
+
+  void publish(long k) {
+    const ros::Time stamp = t0_ + ros::Duration().fromNSec(std::llround(k * 1e9 / rate_));
+    const int n = sim_->model().nv;
+    if (sim_->has_contact()) {
+      const auto &w = sim_->plate_wrench();
+      wrench_msg_.header.stamp = stamp;
+      wrench_msg_.wrench.torque.x = w[0];
+      wrench_msg_.wrench.torque.y = w[1];
+      wrench_msg_.wrench.torque.z = w[2];
+      wrench_msg_.wrench.force.x = w[3];
+      wrench_msg_.wrench.force.y = w[4];
+      wrench_msg_.wrench.force.z = w[5];
+      wrench_pub_.publish(wrench_msg_);
+    }
+    states_msg_.header.stamp = truth_msg_.header.stamp = stamp;
+    for (int j = 0; j < n; j++) {
+      states_msg_.position[j] = truth_msg_.position[j] = sim_->q()[j];
+      states_msg_.velocity[j] = truth_msg_.velocity[j] = sim_->qd()[j];
+      truth_msg_.effort[j] = tau_[j];
+    }
+    states_pub_.publish(states_msg_);
+    truth_pub_.publish(truth_msg_);
+  }
+
+  void tick(const ros::SteadyTimerEvent &) {
+    // the steps due by now (step k is due at start + k / rate); after a stall
+    // at most kMaxCatchUp per call, and the schedule moves on rather than
+    // racing to catch up (the stamps stay t0 + k / rate regardless)
+    const double elapsed = (ros::SteadyTime::now() - start_).toSec();
+    long due = static_cast<long>(std::floor((elapsed + 1e-9) * rate_)) + 1;
+    if (due - k_ > kMaxCatchUp) {
+      ROS_WARN_THROTTLE(1.0, "jk_simulator: %ld steps behind the wall clock; slowing down", due - k_);
+      start_ += ros::WallDuration((due - k_ - kMaxCatchUp) / rate_);
+      due = k_ + kMaxCatchUp;
+    }
+    for (; k_ < due && !failed_; k_++) {
+      if (total_steps_ > 0 && k_ >= total_steps_) {
+        ROS_INFO("jk_simulator: %g s simulated (%ld steps), exiting", duration_, total_steps_);
+        timer_.stop();
+        // shut down a little later, so that the last messages still queued
+        // for sending reach the subscribers
+        exit_timer_ = nh_.createSteadyTimer(ros::WallDuration(kDrain), [](const ros::SteadyTimerEvent &) { ros::shutdown(); },
+                                            true);
+        return;
+      }
+      efforts();
+      if (failed_) return;
+      publish(k_);
+      const int rc = sim_->step(tau_.data());
+      if (rc != JK_OK) {
+        ROS_FATAL("jk_simulator: step failed at t = %.6f s: %s (%s)", sim_->time(), jk_strerror(rc), sim_->error());
+        failed_ = true;
+        ros::shutdown();
+        return;
+      }
+    }
+  }
+
+ public:
+  bool failed() const { return failed_; }
+
+ private:
+  ros::NodeHandle nh_, pnh_;
+  std::vector<std::string> names_;
+  std::string root_, plate_frame_;
+  double rate_ = 1000.0, duration_ = 0.0, start_delay_ = 0.0, command_timeout_ = 0.05;
+  std::unique_ptr<jk::sim::Simulation> sim_;
+  std::unique_ptr<jk::sim::TrackingController> ctrl_;
+  std::vector<double> tau_, command_, command_tau_;
+  std::vector<int> seen_;
+  bool have_command_ = false, failed_ = false;
+  ros::SteadyTime command_time_, start_;
+  ros::Time t0_;
+  long k_ = 0, total_steps_ = 0;
+  sensor_msgs::JointState states_msg_, truth_msg_;
+  geometry_msgs::WrenchStamped wrench_msg_;
+  ros::Publisher states_pub_, truth_pub_, wrench_pub_;
+  ros::Subscriber command_sub_;
+  tf2_ros::StaticTransformBroadcaster tf_static_;
+  ros::SteadyTimer timer_, start_timer_, exit_timer_;
+};
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  ros::init(argc, argv, "jk_simulator");
+  // handles outliving the node: the last handle's destruction shuts ROS down,
+  // and with it the logging of an error thrown by the constructor
+  ros::NodeHandle nh, pnh("~");
+  std::unique_ptr<SimulatorNode> node;
+  try {
+    node.reset(new SimulatorNode(nh, pnh));
+  } catch (const std::exception &e) {
+    ROS_FATAL("jk_simulator: %s", e.what());
+    return 1;
+  }
+  ros::spin();
+  return node->failed() ? 1 : 0;
+}
