@@ -11,6 +11,9 @@
 <launch>
   <arg name="duration" default="0" doc="simulated seconds, then everything exits; 0 = forever"/>
   <arg name="rviz" default="$(eval optenv('DISPLAY', '') != '')" doc="start rviz (default: when DISPLAY is set)"/>
+  <arg name="record" default="" doc="if set: a bag file recording record_topics (scripts/demo.sh, scripts/record_bag.sh)"/>
+  <arg name="record_topics" default="joint_states force_plate/wrench /tf_static true_efforts joint_efforts joint_powers" doc="topics to record"/>
+  <arg name="record_args" default="" doc="more rosbag record options, e.g. --bz2"/>
 
   <param name="robot_description" textfile="$(find joint_kinetics)/urdf/leg3.urdf"/>
   <node name="jk_simulator" pkg="joint_kinetics" type="jk_simulator" output="screen" required="true">
@@ -23,5 +26,7 @@
     <rosparam command="load" file="$(find joint_kinetics)/config/demo_leg3.yaml"/>
   </node>
   <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
+  <node if="$(eval record != '')" name="recorder" pkg="rosbag" type="record"
+        args="-O $(arg record) $(arg record_args) $(arg record_topics)"/>
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find joint_kinetics)/config/demo.rviz"/>
 </launch>

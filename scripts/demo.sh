@@ -1,19 +1,37 @@
 #!/usr/bin/env bash
-# The main job on bundled data: installs the Debian packages, builds, then
-# runs jk_analyze (through rosrun, as a user would) on the example trial --
-# a hip-fixed stance phase of walking on urdf/leg3.urdf with a 1 kHz force
-# plate under the foot -- prints a table of joint moments, powers and work
-# and writes out/leg3_kinetics.csv and out/leg3_kinetics.png.
+# The main job: installs the Debian packages, builds, then
+#  1. runs launch/demo.launch headless for 10 s of simulated walking:
+#     jk_simulator drives urdf/leg3.urdf (a hip-fixed Winter leg) over a
+#     treadmill force plate at 1 kHz, joint_kinetics_node computes the joint
+#     moments and powers live from joint_states and force_plate/wrench; the
+#     run is recorded in out/demo.bag, scripts/compare_truth.py plots each
+#     joint's moment and power against the efforts the simulator applied
+#     (out/demo_kinetics.png) and prints the error;
+#  2. runs jk_analyze (offline) on the bundled example trial, a stance phase
+#     with a 1 kHz force plate, prints a table of moments, powers and work
+#     and writes out/leg3_kinetics.csv and out/leg3_kinetics.png.
+# Everything runs through rosrun / roslaunch, as a user would. The ROS master
+# is private, on port $JK_PORT (default 11411).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
 scripts/build.sh build
-export PATH=/usr/bin:$PATH
-# catkin's setup scripts read unset variables
-set +u
-source devel/setup.bash
-set -u
+# shellcheck source=scripts/ros_env.sh
+source scripts/ros_env.sh
 mkdir -p out
+rm -f out/demo.bag
+
+echo "== 1. live: simulator -> joint_kinetics_node, 10 s (launch/demo.launch) =="
+roslaunch -p "${JK_PORT:-11411}" joint_kinetics demo.launch duration:=10 rviz:=false \
+  record:="$PWD/out/demo.bag" record_topics:="joint_efforts joint_powers true_efforts" \
+  >out/demo_launch.log 2>&1 || { tail -20 out/demo_launch.log >&2; echo "demo: roslaunch failed (out/demo_launch.log)" >&2; exit 1; }
+echo "node vs simulator truth (moment on the distal segment, counter-clockwise positive; power + = generation):"
+/usr/bin/python3 scripts/compare_truth.py out/demo.bag out/demo_kinetics.png \
+  --title "leg3 on the simulator's treadmill: joint_kinetics_node (live) vs applied efforts"
+echo "plot: out/demo_kinetics.png   recording: out/demo.bag   log: out/demo_launch.log"
+
+echo
+echo "== 2. offline: jk_analyze on the example trial =="
 rosrun joint_kinetics jk_analyze --urdf urdf/leg3.urdf \
   --states data/leg3_trial_states.csv --wrenches data/leg3_trial_wrenches.csv \
   --gravity 0,-9.81,0 --out out/leg3_kinetics.csv

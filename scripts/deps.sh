@@ -13,6 +13,8 @@ packages=(
   libstd-msgs-dev libsensor-msgs-dev libgeometry-msgs-dev
   libvisualization-msgs-dev libdiagnostic-msgs-dev libdiagnostic-updater-dev
   libtf2-ros-dev librosbag-dev ros-robot-state-publisher
+  # rosbag record / play (demo.sh, playback.launch) and reading bags in Python
+  python3-rosbag
   python3-rospy python3-rostest python3-rostopic topic-tools python3-topic-tools
   python3-std-msgs python3-sensor-msgs python3-geometry-msgs
   python3-visualization-msgs python3-diagnostic-msgs python3-tf2-ros
