@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Compares joint_kinetics_node's outputs with the simulator's truth, from a bag.
 
-Usage: /usr/bin/python3 scripts/compare_truth.py BAG PLOT.png [--title TEXT] [--skip S]
+Usage: /usr/bin/python3 scripts/compare_truth.py BAG PLOT.png [--title TEXT] [--skip S] [--span S]
 
 BAG holds the node's `joint_efforts` (sensor_msgs/JointState: effort) and
 `joint_powers` (joint_kinetics/JointPowers) and the simulator's
@@ -14,7 +14,8 @@ first --skip seconds (default 0.1: the node's derivative warm-up), are left
 out.
 
 Writes PLOT.png (one column per joint: moment on top, power below, node
-solid, truth dashed) and prints per joint the RMS, 99th percentile and
+solid, truth dashed; the last --span seconds, default 2.2 = two strides of
+the simulator's walk, 0 = all) and prints over all compared samples per joint the RMS, 99th percentile and
 largest absolute error of effort and power, and the RMS as a percentage of
 the truth's range. The largest errors sit at heel strikes: the damper of
 the contact model switches on within one 1 ms step, and a causal
@@ -67,6 +68,7 @@ def main():
     ap.add_argument("plot")
     ap.add_argument("--title", default="joint_kinetics_node vs simulator truth")
     ap.add_argument("--skip", type=float, default=0.1)
+    ap.add_argument("--span", type=float, default=2.2)
     a = ap.parse_args()
     names, s = read(a.bag)
     joints = names["joint_efforts"]
@@ -105,12 +107,15 @@ def main():
             100 * rms_tau / rng_tau, rms_p, np.percentile(np.abs(e_p), 99), np.max(np.abs(e_p)),
             100 * rms_p / rng_p))
         top, bottom = ax[0][j], ax[1][j]
-        top.plot(truth[:, 0] - t0, truth[:, 1 + c], "k--", lw=1.2, label="truth (applied)")
-        top.plot(eff[:, 0] - t0, eff[:, 1 + j], "C0", lw=1, label="node")
+        t_end = truth[-1, 0]
+        since = t_end - a.span if a.span > 0 else -np.inf
+        kt, ke, kp = truth[:, 0] >= since, eff[:, 0] >= since, pw[:, 0] >= since
+        top.plot(truth[kt, 0] - t0, truth[kt, 1 + c], "k--", lw=1.2, label="truth (applied)")
+        top.plot(eff[ke, 0] - t0, eff[ke, 1 + j], "C0", lw=1, label="node")
         top.set_title(name)
         top.set_ylabel("moment (N m)")
-        bottom.plot(truth[:, 0] - t0, p_truth_all, "k--", lw=1.2, label="truth")
-        bottom.plot(pw[:, 0] - t0, pw[:, 1 + j], "C3", lw=1, label="node")
+        bottom.plot(truth[kt, 0] - t0, p_truth_all[kt], "k--", lw=1.2, label="truth")
+        bottom.plot(pw[kp, 0] - t0, pw[kp, 1 + j], "C3", lw=1, label="node")
         bottom.axhline(0, color="0.6", lw=0.6)
         bottom.set_ylabel("power (W, + generation)")
         bottom.set_xlabel("time (s)")
