@@ -6,18 +6,28 @@
 #
 # On a private roscore (port $JK_BENCH_PORT, default 11511) with
 # robot_description = urdf/arm7.urdf (7 DOF), for each rate in 1000 and
-# 5000 Hz: first `topic_tools relay joint_states joint_efforts`, then
+# 5000 Hz, `topic_tools relay joint_states joint_efforts` and
 # joint_kinetics_node (cutoff_hz 0, so its output stamp is the input stamp; no
-# wrenches), each measured by jk_latency for DURATION_S after a 2 s warm-up.
-# Only one of them runs (and publishes joint_efforts) at a time. Prints the
-# table "target rate_hz median_us p99_us max_us sent received lost" and the
-# node/relay ratios against the targets (1.2x median, 1.5x p99, 0 lost).
+# wrenches) are measured by jk_latency in alternating blocks: $JK_BENCH_BLOCKS
+# (default 6) blocks of DURATION_S/BLOCKS each per target, in the order relay
+# node node relay relay node ... (ABBA: a drift of the shared machine that is
+# linear over a group of four hits both alike), each block after a 2 s warm-up
+# of its own. Only one target runs (and publishes joint_efforts) at a time;
+# it is started afresh for each block. The samples of a target's blocks are
+# pooled: the table "target rate_hz median_us p99_us max_us sent received
+# lost" is over all of them, followed by the node/relay ratios against the
+# targets (1.2x median, 1.5x p99, 0 lost). Before it, every block's own line
+# and the spread over blocks (also the node/relay median ratio of each
+# adjacent relay-node pair) show how much the machine moved.
+#
+# JK_BENCH_CPUS="T M" pins the target to CPU list T and jk_latency to M
+# (taskset; the same for relay and node); unset, nothing is pinned.
 #
 # Executables come from the devel space $JK_DEVEL (default devel/, the one
 # scripts/build.sh makes). Exit status 1 on a setup error (nothing built, port
 # taken, a process that does not start); the benchmark result itself does not
-# change the status. Logs (every process's output): a temporary directory,
-# kept, its path printed last.
+# change the status. Logs (every process's output, each block's samples): a
+# temporary directory, kept, its path printed last.
 #
 # The relay is topic_tools' own, as it is: it subscribes without tcpNoDelay
 # and with queues of 10 (so at 5 kHz a hold-up of 2 ms makes it drop
@@ -26,6 +36,24 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 duration=${1:-60}
 [[ $duration =~ ^[0-9]+([.][0-9]+)?$ ]] || { echo "usage: $0 [DURATION_S]" >&2; exit 2; }
+blocks=${JK_BENCH_BLOCKS:-6}
+[[ $blocks =~ ^[1-9][0-9]*$ ]] || { echo "bench_latency: JK_BENCH_BLOCKS must be a positive integer" >&2; exit 2; }
+block_s=$(awk -v d="$duration" -v b="$blocks" 'BEGIN { printf "%.3f", d / b }')
+awk -v s="$block_s" 'BEGIN { exit !(s > 0) }' ||
+  { echo "bench_latency: DURATION_S/JK_BENCH_BLOCKS must be > 0" >&2; exit 2; }
+pin_target=() pin_meas=()
+if [ -n "${JK_BENCH_CPUS:-}" ]; then
+  read -r cpu_t cpu_m extra <<<"$JK_BENCH_CPUS"
+  if [ -z "${cpu_m:-}" ] || [ -n "${extra:-}" ]; then
+    echo "bench_latency: JK_BENCH_CPUS must be \"T M\" (two CPU lists)" >&2
+    exit 2
+  fi
+  pin_target=(taskset -c "$cpu_t") pin_meas=(taskset -c "$cpu_m")
+  if ! "${pin_target[@]}" true || ! "${pin_meas[@]}" true; then
+    echo "bench_latency: JK_BENCH_CPUS='$JK_BENCH_CPUS': not CPUs taskset can use" >&2
+    exit 2
+  fi
+fi
 devel=${JK_DEVEL:-$PWD/devel}
 port=${JK_BENCH_PORT:-11511}
 bin=$devel/lib/joint_kinetics
@@ -76,31 +104,91 @@ for _ in $(seq 100); do timeout 5 rosparam list >/dev/null 2>&1 && break; sleep 
 timeout 5 rosparam list >/dev/null 2>&1 || fail "roscore on port $port did not start"
 rosparam set -t urdf/arm7.urdf /robot_description || fail "could not set robot_description"
 
+blocks_txt=$logs/blocks.txt  # per block: block target rate_hz median p99 max sent received lost
+: >"$blocks_txt"
+relay=(/usr/lib/topic_tools/relay)
+[ -x "${relay[0]}" ] || relay=(rosrun topic_tools relay)  # rosrun execs: $! is the relay
+for rate in 1000 5000; do
+  for ((k = 0; k < 2 * blocks; k++)); do
+    # ABBA: relay node node relay relay node ...
+    if (( k % 4 == 0 || k % 4 == 3 )); then name=relay; else name=node; fi
+    b=$((k / 2 + 1))
+    tag=$name-$rate-$b
+    if [ "$name" = relay ]; then
+      "${pin_target[@]}" "${relay[@]}" joint_states joint_efforts >"$logs/$tag.log" 2>&1 &
+    else
+      "${pin_target[@]}" "$bin/joint_kinetics_node" _cutoff_hz:=0 _sample_rate_hz:="$rate" _watchdog_timeout:=30 \
+        >"$logs/$tag.log" 2>&1 &
+    fi
+    target=$!
+    echo "bench_latency: $name at $rate Hz, block $b of $blocks, $block_s s" >&2
+    # in the background: a signal interrupts `wait` (not a foreground command)
+    "${pin_meas[@]}" "$bin/jk_latency" --target "$name" --rate "$rate" --duration "$block_s" \
+      --samples "$logs/samples-$tag.txt" >"$logs/result-$tag.txt" 2>"$logs/jk_latency-$tag.log" &
+    meas=$!
+    status=0
+    wait "$meas" || status=$?
+    meas=""
+    cat "$logs/jk_latency-$tag.log" >&2
+    [ "$status" = 0 ] || { tail -5 "$logs/$tag.log" >&2; fail "jk_latency failed against $name at $rate Hz"; }
+    kill -0 "$target" 2>/dev/null || fail "$name exited during the run"
+    # a stamp that comes back twice or was never sent: something else
+    # publishes joint_states or joint_efforts (a stray relay), and latencies
+    # would be the faster of two paths
+    if grep -q "duplicate and" "$logs/jk_latency-$tag.log"; then
+      fail "$name at $rate Hz: duplicate or unknown stamps: another publisher on joint_states or joint_efforts?"
+    fi
+    stop "$target"
+    target=""
+    echo "$b $(cat "$logs/result-$tag.txt")" >>"$blocks_txt"
+  done
+done
+
+# pooled over a target's blocks: nearest-rank percentiles of all samples,
+# counts summed
 results=$logs/results.txt
 : >"$results"
 for rate in 1000 5000; do
   for name in relay node; do
-    if [ "$name" = relay ]; then
-      rosrun topic_tools relay joint_states joint_efforts >"$logs/$name-$rate.log" 2>&1 &
-    else
-      "$bin/joint_kinetics_node" _cutoff_hz:=0 _sample_rate_hz:="$rate" _watchdog_timeout:=30 \
-        >"$logs/$name-$rate.log" 2>&1 &
-    fi
-    target=$!
-    echo "bench_latency: $name at $rate Hz for $duration s" >&2
-    # in the background: a signal interrupts `wait` (not a foreground command)
-    "$bin/jk_latency" --target "$name" --rate "$rate" --duration "$duration" >>"$results" \
-      2> >(tee -a "$logs/jk_latency-$name-$rate.log" >&2) &
-    meas=$!
-    wait "$meas" || { tail -5 "$logs/$name-$rate.log" >&2; fail "jk_latency failed against $name at $rate Hz"; }
-    meas=""
-    kill -0 "$target" 2>/dev/null || fail "$name exited during the run"
-    stop "$target"
-    target=""
+    read -r sent received lost < <(awk -v n="$name" -v r="$rate" '$2 == n && $3 == r { s += $7; v += $8; l += $9 }
+      END { print s, v, l }' "$blocks_txt")
+    cat "$logs/samples-$name-$rate-"*.txt | sort -g | awk -v n="$name" -v r="$rate" -v s="$sent" -v v="$received" -v l="$lost" '
+      { x[NR] = $1 }
+      END {
+        if (NR == 0) { printf "%s %d nan nan nan %d %d %d\n", n, r, s, v, l; exit }
+        m = int(0.5 * NR); if (m < 0.5 * NR) m++
+        p = int(0.99 * NR); if (p < 0.99 * NR) p++
+        printf "%s %d %.1f %.1f %.1f %d %d %d\n", n, r, x[m < 1 ? 1 : m], x[p < 1 ? 1 : p], x[NR], s, v, l
+      }' >>"$results"
   done
 done
 
 echo
+echo "per block (in the order run):"
+{
+  echo "block target rate_hz median_us p99_us max_us sent received lost"
+  cat "$blocks_txt"
+} | column -t
+echo
+awk '
+  { key = $2 " " $3; n[key]++
+    if (n[key] == 1 || $4 < mlo[key]) mlo[key] = $4; if (n[key] == 1 || $4 > mhi[key]) mhi[key] = $4
+    if (n[key] == 1 || $5 < plo[key]) plo[key] = $5; if (n[key] == 1 || $5 > phi[key]) phi[key] = $5
+    # adjacent relay-node pairs in the run order (ABBA: blocks 1-2, 3-4, ...)
+    if (NR % 2 == 1) { first = $2; fmed = $4 }
+    else { r = first == "relay" ? $4 / fmed : fmed / $4; np[$3]++
+      if (np[$3] == 1 || r < rlo[$3]) rlo[$3] = r; if (np[$3] == 1 || r > rhi[$3]) rhi[$3] = r } }
+  END {
+    for (rate = 1000; rate <= 5000; rate += 4000) {
+      for (t = 0; t < 2; t++) { key = (t ? "node " : "relay ") rate
+        printf "spread over %d blocks: %-5s %d Hz: median %.1f..%.1f us, p99 %.1f..%.1f us\n",
+          n[key], t ? "node" : "relay", rate, mlo[key], mhi[key], plo[key], phi[key] }
+      printf "spread over %d pairs: node/relay median %d Hz: %.2f..%.2f\n", np[rate], rate, rlo[rate], rhi[rate]
+    }
+  }' "$blocks_txt"
+
+echo
+echo "pooled over all blocks ($duration s per target and rate):"
 {
   echo "target rate_hz median_us p99_us max_us sent received lost"
   cat "$results"

@@ -1,13 +1,15 @@
-// jk_latency --target NAME --rate HZ [--duration S] [--warmup S] [--drain S]:
+// jk_latency --target NAME --rate HZ [--duration S] [--warmup S] [--drain S] [--samples FILE]:
 // end-to-end latency through a node that subscribes `joint_states` and
 // republishes each sample on `joint_efforts` with the input's header.stamp
 // (joint_kinetics_node with cutoff_hz 0, or topic_tools relay: the floor).
 // scripts/bench_latency.sh runs it against both.
 //
 // stdout: one line, "<target> <rate_hz> median_us p99_us max_us sent received lost"
-// (NAME is only the label). Notes and errors go to stderr; exit status 1 when
-// nothing subscribes to joint_states or nothing comes back (10 s each), 2 for
-// a bad command line.
+// (NAME is only the label). --samples FILE also writes every received
+// sample's latency (us, one per line, in publish order) so that a caller can
+// pool several runs. Notes and errors go to stderr; exit status 1 when
+// nothing subscribes to joint_states or nothing comes back (10 s each) or
+// FILE cannot be written, 2 for a bad command line.
 //
 // Method. sensor_msgs/JointState for the moving joints of robot_description
 // (every joint a smooth sine inside its limits, with its exact velocity) is
@@ -36,14 +38,14 @@
 namespace {
 
 struct Options {
-  std::string target;
+  std::string target, samples;
   double rate = 0, duration = 60, warmup = 2, drain = 1;
 };
 
 [[noreturn]] void usage(const char *what) {
   std::fprintf(stderr,
                "jk_latency: %s\nusage: jk_latency --target NAME --rate HZ [--duration S] [--warmup S] "
-               "[--drain S]\n",
+               "[--drain S] [--samples FILE]\n",
                what);
   std::exit(2);
 }
@@ -56,6 +58,10 @@ Options parse(int argc, char **argv) {
     const char *val = argv[i + 1];
     if (key == "--target") {
       o.target = val;
+      continue;
+    }
+    if (key == "--samples") {
+      o.samples = val;
       continue;
     }
     char *end = nullptr;
@@ -246,6 +252,16 @@ int main(int argc, char **argv) {
   lat.reserve(last - first);
   for (long i = first; i < last; i++)
     if (!std::isnan(rec.latency[i])) lat.push_back(rec.latency[i]);
+  if (!opt.samples.empty()) {
+    FILE *f = std::fopen(opt.samples.c_str(), "w");
+    bool ok = f != nullptr;
+    for (size_t i = 0; ok && i < lat.size(); i++) ok = std::fprintf(f, "%.1f\n", 1e6 * lat[i]) > 0;
+    if (f != nullptr && std::fclose(f) != 0) ok = false;
+    if (!ok) {
+      std::fprintf(stderr, "jk_latency: cannot write --samples %s\n", opt.samples.c_str());
+      return 1;
+    }
+  }
   const long received = static_cast<long>(lat.size());
   std::sort(lat.begin(), lat.end());
   auto rank = [&lat](double p) -> double {
