@@ -53,6 +53,16 @@
 // contact law; stamps from 1 step before to kRelax steps after any point's
 // change are excluded (about 4 events x 12 ms per 1.1 s stride, ~4 %) and
 // reported: their count and largest error are printed, not checked.
+//
+// Through a bag (rostest_round_trip_bag.test): the same comparison on
+// data/leg3_sim.bag played with `rosbag play --clock` into the node on sim
+// time. The bag holds the simulator's messages as published (stamps,
+// values), so the expected efforts, the tolerance and the events are the
+// same functions of the same data; playback timing can only lose or delay
+// messages, which the coverage checks below catch. ~simulator names the
+// parameter namespace of the simulator that made the data (default
+// /jk_simulator, the live node; for the bag, config/sim_leg3.yaml loaded with
+// the bag's duration).
 #include <tf2/LinearMath/Matrix3x3.h>
 #include <tf2/LinearMath/Quaternion.h>
 #include <tf2_ros/buffer.h>
@@ -84,12 +94,15 @@ struct ModelDataDeleter {
 
 TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   ros::NodeHandle nh;
-  jkr::Inbox<sensor_msgs::JointState> truth(nh, "true_efforts"), efforts(nh, "joint_efforts");
-  jkr::Inbox<geometry_msgs::WrenchStamped> plate(nh, "force_plate/wrench");
+  // the truth last: a bag player waiting for subscribers starts with it
   tf2_ros::Buffer tf;
   tf2_ros::TransformListener listener(tf);
+  jkr::Inbox<sensor_msgs::JointState> efforts(nh, "joint_efforts");
+  jkr::Inbox<geometry_msgs::WrenchStamped> plate(nh, "force_plate/wrench");
+  jkr::Inbox<sensor_msgs::JointState> truth(nh, "true_efforts");
 
-  const double rate = param_double("/jk_simulator/rate_hz"), duration = param_double("/jk_simulator/duration");
+  const std::string sim = ros::param::param<std::string>("~simulator", "/jk_simulator");
+  const double rate = param_double(sim + "/rate_hz"), duration = param_double(sim + "/duration");
   const double h = 1.0 / rate;
   const long steps = std::lround(duration * rate);
   ASSERT_GT(steps, 1000) << "the simulator needs a duration-limited run of more than 1 s";
@@ -104,7 +117,7 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   jk_data *d = data.get();
   const int n = m->nv;
   std::string link;
-  ASSERT_TRUE(ros::param::get("/jk_simulator/contact_link", link));
+  ASSERT_TRUE(ros::param::get(sim + "/contact_link", link));
   const int body = m->link_body[jk::link_index(*m, link)];
 
   // the plate frame, as the simulator broadcasts it
@@ -200,11 +213,11 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   std::vector<std::vector<double>> points;
   {
     XmlRpc::XmlRpcValue v;
-    ASSERT_TRUE(ros::param::get("/jk_simulator/contact_points", v));
+    ASSERT_TRUE(ros::param::get(sim + "/contact_points", v));
     for (int i = 0; i < v.size(); i++)
       points.push_back({static_cast<double>(v[i][0]), static_cast<double>(v[i][1]), static_cast<double>(v[i][2])});
   }
-  const double k_c = param_double("/jk_simulator/stiffness"), c_c = param_double("/jk_simulator/damping");
+  const double k_c = param_double(sim + "/stiffness"), c_c = param_double(sim + "/damping");
   const int contact_link = jk::link_index(*m, link);
   auto point_height = [&](const std::vector<double> &q, const std::vector<double> &pt) {
     double Rl[9], pl[3];

@@ -1,0 +1,44 @@
+<!-- Joint kinetics of a recorded trial: `rosbag play clock` of a bag with
+     joint_states and force-plate wrenches, joint_kinetics_node on sim time,
+     robot_state_publisher for tf, and rviz when a display is there.
+       roslaunch joint_kinetics playback.launch                    (the bundled bag)
+       roslaunch joint_kinetics playback.launch bag:=/path/trial.bag model:=/path/model.urdf config:=/path/node.yaml
+     Default: data/leg3_sim.bag, recorded from jk_simulator on urdf/leg3.urdf
+     (scripts/record_bag.sh), with config/demo_leg3.yaml for the node. The bag's
+     /tf_static carries the force-plate frame; its /true_efforts (what the
+     simulator applied) are played too with truth:=true (the default when
+     recording), for comparison with joint_efforts.
+     The launch ends when the bag has been played (unless loop or
+     required:=false). -->
+<launch>
+  <arg name="bag" default="$(find joint_kinetics)/data/leg3_sim.bag" doc="bag to play"/>
+  <arg name="model" default="$(find joint_kinetics)/urdf/leg3.urdf" doc="URDF of the recorded subject"/>
+  <arg name="config" default="$(find joint_kinetics)/config/demo_leg3.yaml" doc="node parameters"/>
+  <arg name="rate" default="1.0" doc="playback speed factor"/>
+  <arg name="loop" default="false" doc="play the bag again and again (the node restarts at each jump back)"/>
+  <arg name="rviz" default="$(eval optenv('DISPLAY', '') != '')" doc="start rviz (default: when DISPLAY is set)"/>
+  <arg name="record" default="" doc="if set: bag file recording the node's outputs and the truth"/>
+  <arg name="truth" default="$(eval record != '')" doc="also play /true_efforts (needs a subscriber: see the player)"/>
+  <arg name="required" default="true" doc="end the launch when the bag has been played (false: keep the node running)"/>
+  <arg name="topics" default="/joint_states /force_plate/wrench /tf_static" doc="the bag's input topics to play"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <param name="robot_description" textfile="$(arg model)"/>
+  <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
+  <node name="joint_kinetics" pkg="joint_kinetics" type="joint_kinetics_node" output="screen">
+    <rosparam command="load" file="$(arg config)"/>
+  </node>
+  <!-- The player must not start before the node has subscribed, or the
+       bag's first samples are lost to it. rosbag play 1.15's -d sleeps once,
+       after advertising every topic, counted from the player's own start (not
+       the node's); wait-for-subscribers then holds playback until every
+       played topic has a subscriber (the node is the only one of
+       force_plate/wrench unless rviz shows it; -d 2 covers the node's
+       joint_states connection when robot_state_publisher's came first).
+       Hence /true_efforts only when something listens to it. -->
+  <node name="player" pkg="rosbag" type="play" required="$(arg required)"
+        args="$(eval '--clock -d 2 --wait-for-subscribers -r %s %s %s --topics %s %s' % (rate, '--loop' if loop else '', bag, topics, '/true_efforts' if truth else ''))"/>
+  <node if="$(eval record != '')" name="recorder" pkg="rosbag" type="record"
+        args="-O $(arg record) /joint_efforts /joint_powers /true_efforts"/>
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find joint_kinetics)/config/demo.rviz"/>
+</launch>
