@@ -32,7 +32,9 @@ gravity: [0.0, 0.0, -9.81]
 # no transform at its stamp waits up to wrench_wait like one waiting for
 # wrenches, then is not used (warned, counted as "no base pose"): with
 # wrench_wait 0 the pose must be on tf when the joint state arrives.
-# publish_induced is not available with a moving base.
+# With publish_induced the induced accelerations get one more source,
+# base_residual: the joint accelerations that residual wrench causes, so that
+# the sources still sum to the acceleration used.
 world_frame: ""
 
 # Causal Butterworth low-pass cutoff (Hz) applied alike to the positions, the
@@ -83,8 +85,9 @@ wrench_wait: 0.0
 # publishing resumes with the next valid joint state.
 watchdog_timeout: 0.2
 
-# Also publish induced_accelerations (joint_kinetics/InducedAccelerations;
-# fixed base only).
+# Also publish induced_accelerations (joint_kinetics/InducedAccelerations).
+# With world_frame set the sources end with base_residual: the joint
+# accelerations caused by the base residual wrench (see world_frame).
 publish_induced: false
 
 # kinetics_markers arrow length per unit joint effort: m per N*m (revolute)

@@ -5,13 +5,18 @@
 //   - static equilibrium of the whole lower limb (residual 0 when a ground
 //     force balances gravity through the centre of mass, -m g without it),
 //   - the core's jk_rnea on the analytic q, qd, qdd of a moving stream,
+//   - the induced accelerations (with the base_residual source) against the
+//     articulated-body algorithm source by source, summing to the
+//     acceleration used, gravity inducing none, the residual's ~0 standing,
 // plus bad and missing poses, waiting for a pose, sign flips of the
 // quaternion, restarts, and (built with JK_COUNT_ALLOC) no heap allocation.
 // Built into the same programs as test_kinetics_pipeline.cpp.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -221,6 +226,81 @@ geometry_msgs::WrenchStamped wrench(const ros::Time &t, const std::string &frame
   return w;
 }
 
+// The forward dynamics from rest (qd = 0) at q under gravity g, efforts tau
+// (nv) and body forces fext (6 nbody, NULL: none), by the articulated-body
+// algorithm: no mass matrix and no factorisation, unlike jk_induced's CRBA and
+// Cholesky. From rest a source acts alone: that is its induced acceleration.
+// The model's own gravity is restored after.
+std::vector<double> from_rest(Leg &leg, const std::vector<double> &q, const V3 &g, const std::vector<double> &tau,
+                              const double *fext) {
+  const std::vector<double> rest(leg.m->nv, 0.0);
+  std::vector<double> qdd(leg.m->nv, NAN);
+  const V3 own{{leg.m->gravity[0], leg.m->gravity[1], leg.m->gravity[2]}};
+  EXPECT_EQ(jk_model_set_gravity(leg.m.get(), g.data()), JK_OK);
+  EXPECT_EQ(jk_aba(leg.m.get(), leg.d, q.data(), rest.data(), tau.data(), fext, qdd.data()), JK_OK) << leg.d->error;
+  EXPECT_EQ(jk_model_set_gravity(leg.m.get(), own.data()), JK_OK);
+  return qdd;
+}
+
+// The last sample's induced accelerations: the sources' names, every column
+// but "velocity" against from_rest with that source alone (effort:<joint> its
+// published effort, base_residual the published residual, wrench:<topic> the
+// body forces fext[input]), and each row summing to the acceleration used,
+// which covers "velocity" too (it needs the base velocities, not published).
+// Returns the largest difference relative to the largest entry.
+// Tolerance kInducedTol of the largest entry (~3e4 rad/s^2 on the moving
+// stream: the light feet and the massless links of the 3-dof hips):
+// rounding only, two backward-stable algorithms on the 18 coordinates of the
+// floating limb differing by ~cond(M) eps; measured below 3e-14, 1e-11
+// leaves 300x for other compilers (FMA) and states.
+constexpr double kInducedTol = 1e-11;
+double expect_induced(const jk::KineticsPipeline &p, Leg &leg, const std::vector<double> &q, const V3 &g,
+                      const std::vector<std::vector<double>> &fext, const std::vector<std::string> &topics) {
+  const joint_kinetics::InducedAccelerations &ia = p.induced();
+  const int nv = leg.m->nv, nj = nv - 6, nw = static_cast<int>(topics.size());
+  const size_t ns = nj + 2 + nw + 1;
+  EXPECT_EQ(ia.header.stamp, p.efforts().header.stamp);
+  EXPECT_EQ(ia.name, kLegJoints) << "rows: the URDF's joints, not the base coordinates";
+  EXPECT_EQ(ia.source.size(), ns);
+  EXPECT_EQ(ia.acceleration.size(), nj * ns);
+  if (ia.source.size() != ns || ia.acceleration.size() != nj * ns) return INFINITY;
+  for (int k = 0; k < nj; k++) EXPECT_EQ(ia.source[k], "effort:" + kLegJoints[k]);
+  EXPECT_EQ(ia.source[nj], "gravity");
+  EXPECT_EQ(ia.source[nj + 1], "velocity");
+  for (int w = 0; w < nw; w++) EXPECT_EQ(ia.source[nj + 2 + w], "wrench:" + topics[w]);
+  EXPECT_EQ(ia.source[ns - 1], "base_residual");
+  double biggest = 0.0;
+  for (double x : ia.acceleration) biggest = std::max(biggest, std::abs(x));
+  const double tol = kInducedTol * biggest;
+  double worst = 0.0;
+  const V3 none{{0.0, 0.0, 0.0}};
+  const std::array<double, 6> res = residual(p);
+  for (size_t j = 0; j < ns; j++) {
+    if (j == static_cast<size_t>(nj + 1)) continue;  // velocity: by the row sums
+    std::vector<double> tau(nv, 0.0);
+    if (j < static_cast<size_t>(nj)) tau[6 + j] = p.efforts().effort[j];
+    if (j == ns - 1) std::copy(res.begin(), res.end(), tau.begin());
+    const int w = static_cast<int>(j) - (nj + 2);
+    const std::vector<double> want =
+        from_rest(leg, q, j == static_cast<size_t>(nj) ? g : none, tau, w >= 0 && w < nw ? fext[w].data() : nullptr);
+    for (int k = 0; k < nj; k++) {
+      const double got = ia.acceleration[k * ns + j];
+      worst = std::max(worst, std::abs(got - want[6 + k]));
+      EXPECT_NEAR(got, want[6 + k], tol) << kLegJoints[k] << " <- " << ia.source[j];
+    }
+  }
+  for (int k = 0; k < nj; k++) {
+    // a free body in uniform gravity falls without moving its joints: gravity
+    // alone induces no joint acceleration (it does with a fixed base)
+    EXPECT_NEAR(ia.acceleration[k * ns + nj], 0.0, tol) << kLegJoints[k] << " <- gravity";
+    double sum = 0.0;
+    for (size_t j = 0; j < ns; j++) sum += ia.acceleration[k * ns + j];
+    worst = std::max(worst, std::abs(sum - p.kinetics().acceleration[k]));
+    EXPECT_NEAR(sum, p.kinetics().acceleration[k], tol) << kLegJoints[k] << ": the row sum";
+  }
+  return worst / biggest;
+}
+
 // A force plate's pose in the world (a tf frame): rotated 30 deg about z.
 const double kPlateR[9] = {std::cos(0.5236), -std::sin(0.5236), 0, std::sin(0.5236), std::cos(0.5236), 0, 0, 0, 1};
 const V3 kPlateP{{0.3, 0.2, 0.0}};
@@ -253,11 +333,17 @@ TEST(MovingBase, StandingStillResidualIsZeroWithBalancingForceAndWeightWithout) 
   const double *Rroot = leg.d->xrot + 9;
   const V3 proot{{leg.d->xpos[3], leg.d->xpos[4], leg.d->xpos[5]}};
   const V3 F_held = mulT(Rroot, F), n_held = mulT(Rroot, cross(sub(c, proot), F));
+  // the balancing force on the foot's body, for the induced accelerations
+  std::vector<double> f_foot(6 * leg.m->nbody, 0.0);
+  const int foot = leg.m->link_body[jk_model_link(leg.m.get(), "foot_r")];
+  ASSERT_EQ(jk_wrench_world(leg.m.get(), leg.d, foot, F.data(), c.data(), nullptr, &f_foot[6 * foot]), JK_OK);
+  const std::vector<double> no_force(6 * leg.m->nbody, 0.0);
 
   enum Case { kPlate, kSole, kNone };
   for (Case cs : {kPlate, kSole, kNone}) {
     jk::PipelineConfig cfg = moving();
     cfg.wrenches = {{"grf", "foot_r"}};
+    cfg.publish_induced = true;
     CountingSink sink;
     jk::KineticsPipeline p(floating_file("lower_limb.urdf"), cfg, &sink, &base);
     for (int i = 0; i < 5; i++) {
@@ -282,6 +368,21 @@ TEST(MovingBase, StandingStillResidualIsZeroWithBalancingForceAndWeightWithout) 
     EXPECT_EQ(p.reactions().size(), 12u);
     EXPECT_EQ(p.markers().markers.size(), 12u);
     for (int k = 0; k < 12; k++) EXPECT_EQ(p.efforts().position[k], kLegPose[k]);
+    // induced accelerations: at rest the sources cancel. Without the ground
+    // force the residual holds the weight up; with it the residual is rounding
+    // of efforts whose accelerations are the other columns, so its column is
+    // rounding of their largest entry (kInducedTol of it)
+    expect_induced(p, leg, q, g, {cs == kNone ? no_force : f_foot}, {"grf"});
+    const auto &ia = p.induced();
+    const size_t ns = ia.source.size();
+    ASSERT_EQ(ns, 12u + 2 + 1 + 1);
+    double biggest = 0.0, residual_max = 0.0;
+    for (double x : ia.acceleration) biggest = std::max(biggest, std::abs(x));
+    for (int k = 0; k < 12; k++) residual_max = std::max(residual_max, std::abs(ia.acceleration[k * ns + ns - 1]));
+    if (cs == kNone)
+      EXPECT_GT(residual_max, 0.5 * biggest) << "holding the weight up by the pelvis is the largest source";
+    else
+      EXPECT_LE(residual_max, kInducedTol * biggest) << cs << ": the ground force leaves the residual nothing";
   }
   EXPECT_GT(std::abs(F_held[2]) + std::abs(F_held[0]), 300.0) << "the weight is what the test is about";
 }
@@ -300,7 +401,9 @@ TEST(MovingBase, MovingStreamEqualsRneaOnTheAnalyticMotion) {
   jk::PipelineConfig cfg = moving("mocap");
   cfg.gravity = {{0.3, -0.2, -9.81}};  // world_frame's gravity
   cfg.wrenches = {{"grf", "foot_r"}};
+  cfg.publish_induced = true;
   ASSERT_EQ(jk_model_set_gravity(leg.m.get(), cfg.gravity.data()), JK_OK);
+  const V3 own_gravity{{cfg.gravity[0], cfg.gravity[1], cfg.gravity[2]}};
   CountingSink sink;
   jk::KineticsPipeline p(floating_file("lower_limb.urdf"), cfg, &sink, &base);
   const V3 n_plate{{2.0, -1.0, 0.5}}, f_plate{{20.0, -10.0, 300.0}};
@@ -311,7 +414,7 @@ TEST(MovingBase, MovingStreamEqualsRneaOnTheAnalyticMotion) {
     ASSERT_EQ(kLegJoints[k], name) << "the test's joint order is the model's";
   }
   std::vector<double> qd(nv), qdd(nv), fext(6 * leg.m->nbody), tau(nv);
-  double worst = 0.0;
+  double worst = 0.0, worst_induced = 0.0;
   for (int i = 0; i < 300; i++) {
     const ros::Time t = base.t0 + ros::Duration().fromNSec(i * 1000000L);
     const double s = (t - base.t0).toSec();
@@ -353,9 +456,16 @@ TEST(MovingBase, MovingStreamEqualsRneaOnTheAnalyticMotion) {
       ASSERT_NEAR(p.efforts().effort[k], tau[6 + k], tol) << i << " " << kLegJoints[k];
       ASSERT_NEAR(p.efforts().velocity[k], qd[6 + k], 1e-9) << i << " " << kLegJoints[k];
     }
+    // the induced accelerations of the pipeline's own q, efforts and residual
+    // (rounding only: kInducedTol), the ground force among the sources
+    worst_induced = std::max(worst_induced, expect_induced(p, leg, q, own_gravity, {fext}, {"grf"}));
+    ASSERT_FALSE(HasFailure()) << i;
   }
   EXPECT_EQ(sink.n, 300);
   RecordProperty("worst_error", std::to_string(worst));
+  char rel[32];
+  std::snprintf(rel, sizeof rel, "%.3g", worst_induced);  // ~1e-14: to_string would say 0
+  RecordProperty("worst_induced_relative", rel);
 }
 
 // Bad poses are rejected at once with their reason, naming the root link and
@@ -514,9 +624,6 @@ TEST(MovingBase, ConfigurationErrorsAreNamed) {
             std::string::npos);
   EXPECT_NE(message(floating_file("lower_limb.urdf"), moving("thigh_r"), &base).find("'thigh_r' is a URDF link"),
             std::string::npos);
-  jk::PipelineConfig induced = moving();
-  induced.publish_induced = true;
-  EXPECT_NE(message(floating_file("lower_limb.urdf"), induced, &base).find("publish_induced"), std::string::npos);
   EXPECT_NE(message(floating_file("lower_limb.urdf"), jk::PipelineConfig(), &base).find("pelvis_root"),
             std::string::npos)
       << "a floating model without world_frame";
@@ -524,13 +631,15 @@ TEST(MovingBase, ConfigurationErrorsAreNamed) {
 
 #ifdef JK_COUNT_ALLOC
 // The moving-base path allocates nothing per joint state either: pose source,
-// low-pass of the pose, link- and tf-frame wrenches, waiting.
+// low-pass of the pose, link- and tf-frame wrenches, waiting, induced
+// accelerations.
 TEST(PipelineAlloc, NoAllocationPerJointStateWithMovingBase) {
   TestBase base;
   base.t0 = ros::Time(90.0);
   jk::PipelineConfig cfg = moving();
   cfg.cutoff_hz = 6.0;
   cfg.wrench_wait = 0.002;
+  cfg.publish_induced = true;
   cfg.wrenches = {{"grf_r", "foot_r"}, {"grf_l", "foot_l"}};
   CountingSink sink;
   jk::KineticsPipeline p(floating_file("lower_limb.urdf"), cfg, &sink, &base);
@@ -557,6 +666,9 @@ TEST(PipelineAlloc, NoAllocationPerJointStateWithMovingBase) {
   EXPECT_EQ(jk_test_count_stop(), 0);
   EXPECT_EQ(bad, 0) << p.message();
   EXPECT_GE(sink.n - before, 999);
+  const auto &ia = p.induced().acceleration;
+  EXPECT_TRUE(std::any_of(ia.begin(), ia.end(), [](double x) { return x != 0.0; }))
+      << "the induced accelerations were computed";
 }
 #endif
 

@@ -57,7 +57,6 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     require(base != nullptr, "world_frame '" + cfg.world_frame + "': no base pose source");
     require(jk_model_link(m, cfg.world_frame.c_str()) < 0,
             "world_frame '" + cfg.world_frame + "' is a URDF link: it must be the frame the robot moves in");
-    require(!cfg.publish_induced, "publish_induced is not supported with a moving base (world_frame)");
   }
   const int first = floating_ ? 2 : 1;  // the first body moved by a URDF joint
   root_link_ = m->body_link[first - 1];
@@ -133,8 +132,7 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
   react_.assign(6 * m->nbody, 0.0);
   wf_.assign(6 * nw, 0.0);
   wworld_.assign(6 * nw, 0.0);
-  const int nsrc = nv_ + 2 + nw;
-  induced_out_.assign(nv_ * nsrc, 0.0);
+  induced_out_.assign(nv_ * (nv_ + 2 + nw), 0.0);  // jk_induced's columns
 
   // preallocated messages: names and frames set once, values sized once
   efforts_.name = names_;
@@ -149,12 +147,23 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
                   &kinetics_.effort_gravity, &kinetics_.effort_external, &kinetics_.power})
     v->assign(nj_, 0.0);
   if (cfg.publish_induced) {
+    // published sources and the jk_induced column each one is (base_residual:
+    // the sum of the six base columns, handled in fill())
     induced_.name = names_;
-    for (const auto &n : names_) induced_.source.push_back("effort:" + n);
+    for (int k = 0; k < nj_; k++) {
+      induced_.source.push_back("effort:" + names_[k]);
+      induced_col_.push_back(jv_[k]);
+    }
     induced_.source.push_back("gravity");
+    induced_col_.push_back(nv_);
     induced_.source.push_back("velocity");
-    for (const auto &w : cfg.wrenches) induced_.source.push_back("wrench:" + w.topic);
-    induced_.acceleration.assign(nv_ * nsrc, 0.0);
+    induced_col_.push_back(nv_ + 1);
+    for (int i = 0; i < nw; i++) {
+      induced_.source.push_back("wrench:" + cfg.wrenches[i].topic);
+      induced_col_.push_back(nv_ + 2 + i);
+    }
+    if (floating_) induced_.source.push_back("base_residual");
+    induced_.acceleration.assign(nj_ * induced_.source.size(), 0.0);
   }
   base_residual_.header.frame_id = root_frame();
   reactions_.resize(nj_);
@@ -604,6 +613,7 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
 
   // effort split, then the full RNEA (its d->f are the reactions, kept before
   // jk_induced reuses d), then the induced accelerations of this sample's tau
+  // (all of it: with a moving base its six base entries are the residual)
   int rc = jk_gravity(m, data_, q_.data(), grav_.data());
   if (rc == JK_OK) rc = jk_coriolis(m, data_, q_.data(), qd_.data(), cor_.data());
   if (rc == JK_OK) rc = jk_rnea(m, data_, q_.data(), zero_.data(), zero_.data(), fext_.data(), ext_.data());
@@ -707,10 +717,20 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
   }
   if (cfg_.publish_induced) {
     induced_.header.stamp = stamp;
-    const size_t nsrc = induced_.source.size();
-    // core: column-major nv x nsrc; message: row-major
-    for (int i = 0; i < nv_; i++)
-      for (size_t j = 0; j < nsrc; j++) induced_.acceleration[i * nsrc + j] = induced_out_[j * nv_ + i];
+    const size_t nsrc = induced_.source.size(), ncol = induced_col_.size();
+    // core: column-major nv x (nv + 2 + nw); message: row-major, joint rows only
+    for (int k = 0; k < nj_; k++) {
+      const int i = jv_[k];
+      double *row = &induced_.acceleration[k * nsrc];
+      for (size_t j = 0; j < ncol; j++) row[j] = induced_out_[induced_col_[j] * nv_ + i];
+      if (floating_) {
+        // base_residual: what the six residual efforts cause together (M^-1
+        // is linear, so their columns add up to M^-1 [residual; 0])
+        double s = 0.0;
+        for (int c = 0; c < 6; c++) s += induced_out_[c * nv_ + i];
+        row[ncol] = s;
+      }
+    }
   }
 }
 

@@ -72,9 +72,13 @@
 // coordinates). The six efforts of the floating joint are base_residual():
 // the wrench the world would have to apply to the root link (about its
 // origin, root coordinates) to make the measured motion and wrenches
-// consistent -- zero for exact data, since nothing holds a free body. Without
-// a pose at the stamp (tf has none yet) the joint state waits like one
-// waiting for wrenches (wrench_wait), then is rejected (kNoBasePose).
+// consistent -- zero for exact data, since nothing holds a free body. The
+// induced accelerations (publish_induced) split the full tau, residual
+// included: rows are the joints, and the extra source "base_residual" is the
+// acceleration the six residual efforts cause together (the sum of
+// jk_induced's six base columns), so each row still sums to the acceleration
+// used. Without a pose at the stamp (tf has none yet) the joint state waits
+// like one waiting for wrenches (wrench_wait), then is rejected (kNoBasePose).
 //
 // Nothing non-finite is published: besides NaN and Inf in the inputs, a
 // sample any of whose outputs is not finite (finite inputs can overflow) is
@@ -121,7 +125,7 @@ struct PipelineConfig {
   double wrench_max_age = 0.05; // s: candidates lie within this of the stamp (per input: max_age)
   bool stale_skip = false;      // stale wrench: false "zero", true "skip"
   double wrench_wait = 0.0;     // s of ROS time a joint state may wait for wrenches
-  bool publish_induced = false; // fill InducedAccelerations
+  bool publish_induced = false; // fill InducedAccelerations (moving base: + "base_residual")
   double marker_scale = 0.01;   // marker length per unit effort, m/(N*m) (m/N)
   std::vector<WrenchInputConfig> wrenches;
 };
@@ -343,6 +347,7 @@ class KineticsPipeline {
   std::vector<double> q_, rate_;  // nq: positions used, their time derivatives
   std::vector<double> qd_, qdd_, tau_, grav_, cor_, ext_, inert_, zero_, fext_, wf_,
       induced_out_, power_;
+  std::vector<int> induced_col_;  // per published source but base_residual: its jk_induced column
   std::vector<double> wworld_;  // per input [n_O; f] in the world, about its origin
   std::vector<double> react_;   // nbody x 6: the full RNEA's d->f (joint reactions)
   std::vector<int> wbody_;
