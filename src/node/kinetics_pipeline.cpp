@@ -84,9 +84,6 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     require(design(h_), "cutoff_hz " + std::to_string(cfg.cutoff_hz) +
                             ": needs 1e-6 sample_rate_hz <= cutoff_hz < sample_rate_hz / 2");
   }
-  data_ = jk_data_create(m);
-  if (!data_) throw std::bad_alloc();
-
   // outputs name the moving joints in velocity-coordinate order (after the base's)
   for (int k = 0; k < nj_; k++) {
     const int b = m->dof_body[nv_ - nj_ + k];
@@ -186,6 +183,10 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     mk.color.a = 1.0;
     mk.points.resize(2);
   }
+  // last: nothing may throw after it (the destructor does not run for a
+  // constructor that throws, so jk_data would leak)
+  data_ = jk_data_create(m);
+  if (!data_) throw std::bad_alloc();
   restart();
 }
 
