@@ -74,10 +74,16 @@ wrench_max_age: 0.05
 # is never reused beyond wrench_max_age.
 stale_wrench: zero
 
-# Seconds (ROS time) a joint state may wait for every wrench input to have a
+# Seconds a joint state may wait for every wrench input to have a
 # sample at or after its stamp (and, with world_frame, for its base pose on
-# tf), so that fast force plates can be interpolated instead of held. 0 = no wait (the newest sample within wrench_max_age is
-# used). Waiting joint states sit in a preallocated queue of 64.
+# tf), so that fast force plates can be interpolated instead of held. 0 = no
+# wait (the newest sample within wrench_max_age is used). Waiting joint states
+# sit in a preallocated queue of 64. The wait bounds transport delay, so it is
+# measured on the steady (wall) clock: ROS time may run fast or jump during
+# playback (rosbag play --clock catching up after a stall would otherwise
+# expire the wait while the wrench is a millisecond away). It must also have
+# passed in ROS time: while ROS time stands still (a paused player or
+# simulator) the wrench's publisher is paused too.
 wrench_wait: 0.0
 
 # Steady-clock seconds without a valid joint state (an output) after which

@@ -1,9 +1,10 @@
 // KineticsPipeline without a ROS master (fixed base; the moving base:
 // test_kinetics_pipeline_base.cpp): efforts against the C core's RNEA
 // fed independently built external forces, every bad input, stale-wrench
-// policies, wrench interpolation, clock jumps, the rate estimate, jitter and
-// timing breaks, unusable velocities, the filter delay, and (built
-// with JK_COUNT_ALLOC) no heap allocation per joint state.
+// policies, wrench interpolation, the wrench wait on both clocks (a fake
+// steady clock), clock jumps, the rate estimate, jitter and timing breaks,
+// unusable velocities, the filter delay, and (built with JK_COUNT_ALLOC) no
+// heap allocation per joint state.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -324,6 +325,88 @@ TEST(Pipeline, HeldJointStateIsReleasedAfterWrenchWait) {
   Oracle o;
   o.add_link_wrench("hand", kHandWrench);
   expect_efforts(p.efforts().effort, o.static_efforts(kPose));
+}
+
+// The wait (node: std::chrono::steady_clock) set by hand: deterministic.
+struct FakeClock : jk::SteadyClock {
+  double t = 0.0;  // s
+  double steady_seconds() override { return t; }
+};
+
+// Neither clock alone expires the wait (wrench_wait 5 ms): ROS time racing
+// 20 ms ahead while the steady clock moves 1 ms (a player catching up after a
+// stall), or standing still while the steady clock moves 1 s (a paused
+// player). The joint state at 50.01 stays held and then meets the wrench
+// after its stamp: interpolated (exact for the force linear in time), not the
+// 10 ms older sample taken as it is (3 % less force: far outside 1e-9).
+TEST(Pipeline, HeldJointStateWaitsOnBothClocks) {
+  struct Case {
+    const char *what;
+    double ros_ahead, steady_ahead;  // s, from the joint state's arrival to the poll
+  };
+  for (const Case &c : {Case{"ROS time races", 0.02, 0.001}, Case{"ROS time stands still", 0.0, 1.0}}) {
+    CountingSink sink;
+    FakeClock clock;
+    jk::PipelineConfig cfg;
+    cfg.sample_rate_hz = 100.0;
+    cfg.wrench_wait = 0.005;
+    cfg.wrenches = {{"hand_wrench", "hand"}};
+    jk::KineticsPipeline p(arm(), cfg, &sink, nullptr, &clock);
+    auto w_at = [](double t, double w[6]) {
+      for (int k = 0; k < 6; k++) w[k] = kHandWrench[k] * (1.0 + 3.0 * (t - 50.0));
+    };
+    double w[6];
+    w_at(50.0, w);
+    ASSERT_EQ(p.on_wrench(0, wrench(50.0, "hand", w), ros::Time(50.0), nullptr, nullptr), Reason::kNone);
+    clock.t = 100.0;
+    ASSERT_EQ(p.on_joint_state(joint_state(50.01, kPose), ros::Time(50.01)), Reason::kNone) << c.what;
+    clock.t += c.steady_ahead;
+    p.poll(ros::Time(50.01 + c.ros_ahead));
+    EXPECT_EQ(sink.n, 0) << c.what << ": released before its wait on both clocks";
+    w_at(50.0105, w);
+    EXPECT_EQ(p.on_wrench(0, wrench(50.0105, "hand", w), ros::Time(50.011 + c.ros_ahead), nullptr, nullptr),
+              Reason::kNone)
+        << c.what << ": " << p.message();
+    ASSERT_EQ(sink.n, 1) << c.what;
+    w_at(50.01, w);
+    Oracle o;
+    o.add_link_wrench("hand", w);
+    expect_efforts(p.efforts().effort, o.static_efforts(kPose));
+    EXPECT_EQ(p.stale(0), 0) << c.what;
+  }
+}
+
+// Once the wait has passed on the steady clock (ROS time being past it
+// already), the joint state is released without its wrench, and the stale
+// policy applies: the only sample, 10 ms older than the stamp, is beyond
+// max_age 5 ms. "zero": published without contact; "skip": nothing.
+TEST(Pipeline, HeldJointStateExpiresOnSteadyClockThenStalePolicy) {
+  for (bool skip : {false, true}) {
+    CountingSink sink;
+    FakeClock clock;
+    jk::PipelineConfig cfg;
+    cfg.sample_rate_hz = 100.0;
+    cfg.wrench_wait = 0.005;
+    cfg.wrench_max_age = 0.005;
+    cfg.stale_skip = skip;
+    cfg.wrenches = {{"hand_wrench", "hand"}};
+    jk::KineticsPipeline p(arm(), cfg, &sink, nullptr, &clock);
+    ASSERT_EQ(p.on_wrench(0, wrench(50.0, "hand", kHandWrench), ros::Time(50.0), nullptr, nullptr), Reason::kNone);
+    ASSERT_EQ(p.on_joint_state(joint_state(50.01, kPose), ros::Time(50.01)), Reason::kNone);
+    clock.t = 0.0049;
+    p.poll(ros::Time(50.02));
+    EXPECT_EQ(sink.n + p.stale(0), 0) << "released 0.1 ms before its steady wait";
+    clock.t = 0.005;
+    p.poll(ros::Time(50.02));
+    EXPECT_EQ(p.stale(0), 1);
+    EXPECT_EQ(p.count(Reason::kStaleWrench), 1);
+    EXPECT_NE(std::strstr(p.message(), "'hand_wrench'"), nullptr) << p.message();
+    EXPECT_EQ(sink.n, skip ? 0 : 1);
+    if (!skip) {
+      Oracle without;
+      expect_efforts(p.efforts().effort, without.static_efforts(kPose));
+    }
+  }
 }
 
 TEST(Pipeline, ClockJumpBackRestartsAtRest) {
@@ -953,13 +1036,15 @@ TEST(PipelineAlloc, NoAllocationPerJointStateAfterWarmUp) {
   cfg.cutoff_hz = 6.0;
   cfg.publish_induced = true;
   cfg.wrench_wait = 0.002;
-  jk::KineticsPipeline p(arm(), cfg, &sink);
+  FakeClock clock;  // the wait is timed on it as in the node
+  jk::KineticsPipeline p(arm(), cfg, &sink, nullptr, &clock);
   // everything built before counting; the loop only changes numbers
   sensor_msgs::JointState js = joint_state(90.0, kPose);
   js.velocity.assign(7, 0.1);
   geometry_msgs::WrenchStamped w0 = wrench(90.0, "hand", kHandWrench), w1 = wrench(90.0, "plate", kPlateWrench);
   auto step = [&](int i) {
     const double t = 90.0 + 0.001 * i;
+    clock.t = t;
     js.header.stamp = ros::Time(t);
     for (int k = 0; k < 7; k++) js.position[k] = kPose[k] + 0.1 * (t - 90.0);
     for (int j = 0; j < 3; j++) {  // 3 kHz wrenches bracketing each stamp

@@ -102,7 +102,7 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   } catch (const UrdfError &e) {
     throw std::runtime_error(std::string("robot_description: ") + e.what());
   }
-  pipeline_.reset(new KineticsPipeline(std::move(model), cfg_, this, this));
+  pipeline_.reset(new KineticsPipeline(std::move(model), cfg_, this, this, this));
 
   efforts_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_efforts", kQueue);
   powers_pub_ = nh_.advertise<joint_kinetics::JointPowers>("joint_powers", kQueue);
@@ -216,6 +216,8 @@ bool KineticsNode::base_pose(const ros::Time &t, double p[3], double quat[4], ch
   quat[3] = T.transform.rotation.w;
   return true;
 }
+
+double KineticsNode::steady_seconds() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
 void KineticsNode::on_output() {
   const Clock::time_point now = Clock::now();

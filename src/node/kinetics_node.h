@@ -20,7 +20,7 @@
 
 namespace jk {
 
-class KineticsNode : public OutputSink, public BasePoseSource {
+class KineticsNode : public OutputSink, public BasePoseSource, public SteadyClock {
  public:
   // Reads everything once. Throws std::exception naming what is wrong: a
   // missing, empty or invalid robot_description, or a bad parameter.
@@ -30,6 +30,9 @@ class KineticsNode : public OutputSink, public BasePoseSource {
   // Moving base: the root link's pose in ~world_frame from tf2 at t, never
   // waiting (tf's own message when it has none).
   bool base_pose(const ros::Time &t, double p[3], double quat[4], char *why, size_t len) override;
+  // std::chrono::steady_clock in s: wrench_wait bounds transport delay, which
+  // passes on the wall clock whatever ROS time does (playback, sim time).
+  double steady_seconds() override;
 
  private:
   void joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg);

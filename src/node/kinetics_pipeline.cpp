@@ -45,8 +45,9 @@ constexpr double kQuatNormTol = 1e-3;
 const char *reason_name(Reason r) { return kReasonNames[static_cast<int>(r)]; }
 
 KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink,
-                                   BasePoseSource *base)
-    : model_(std::move(model)), cfg_(cfg), sink_(sink), base_(base), floating_(!cfg.world_frame.empty()) {
+                                   BasePoseSource *base, SteadyClock *clock)
+    : model_(std::move(model)), cfg_(cfg), sink_(sink), base_(base), clock_(clock),
+      floating_(!cfg.world_frame.empty()) {
   const jk_model *m = model_.get();
   require(m != nullptr, "no model");
   nq_ = m->nq;
@@ -307,8 +308,9 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
     if (r != Reason::kNone && r != Reason::kExtraNames) return r;
     if (r == Reason::kExtraNames) event = r;
   }
+  const double steady = steady_now();
   if (held_size_ == kHeldCapacity) {
-    release(now, true);
+    release(now, steady, true);
     event = reject(Reason::kHeldOverflow, "joint_states: %d held for wrenches, oldest released early",
                    kHeldCapacity);
   }
@@ -343,9 +345,9 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
   }
   have_last_ = true;
   last_stamp_ = js.header.stamp;
-  held_[slot] = Held{js.header.stamp, now, has_qd, false};
+  held_[slot] = Held{js.header.stamp, now, steady, has_qd, false};
   held_size_++;
-  const Reason r = release(now, false);
+  const Reason r = release(now, steady, false);
   return r != Reason::kNone ? r : event;
 }
 
@@ -383,11 +385,15 @@ Reason KineticsPipeline::take_pose(int slot) {
   return Reason::kNone;
 }
 
-Reason KineticsPipeline::release(const ros::Time &now, bool force_one) {
+double KineticsPipeline::steady_now() const { return clock_ ? clock_->steady_seconds() : 0.0; }
+
+Reason KineticsPipeline::release(const ros::Time &now, double steady, bool force_one) {
   Reason last = Reason::kNone;
   while (held_size_ > 0) {
     Held &h = held_[held_head_];
-    const bool expired = (now - h.arrival).toSec() >= cfg_.wrench_wait;
+    // on both clocks (the header says why)
+    const bool expired = (now - h.arrival).toSec() >= cfg_.wrench_wait &&
+                         (!clock_ || steady - h.arrival_steady >= cfg_.wrench_wait);
     const Reason pose = !floating_ || h.has_pose ? Reason::kNone : take_pose(held_head_);
     h.has_pose = pose == Reason::kNone;
     // a bad pose is dropped at once; a missing one may still come
@@ -409,7 +415,7 @@ Reason KineticsPipeline::release(const ros::Time &now, bool force_one) {
 }
 
 void KineticsPipeline::poll(const ros::Time &now) {
-  if (!now.isZero() && now >= last_now_) release(now, false);
+  if (!now.isZero() && now >= last_now_) release(now, steady_now(), false);
 }
 
 Reason KineticsPipeline::estimate_rate() {
@@ -778,7 +784,7 @@ Reason KineticsPipeline::accept_wrench(int input, const geometry_msgs::WrenchSta
     jk_wrench_to_parent(R, p, raw, s.w);
   in.head = (in.head + 1) % kWrenchCapacity;
   if (in.size < kWrenchCapacity) in.size++;
-  return release(now, false);
+  return release(now, steady_now(), false);
 }
 
 }  // namespace jk

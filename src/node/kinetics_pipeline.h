@@ -54,7 +54,15 @@
 // "zero" treats the input as no contact, "skip" publishes nothing for that
 // joint state. With wrench_wait > 0 a joint state for which some input has no
 // sample at or after t yet is held (FIFO of kHeldCapacity) until every input
-// has one or it has waited wrench_wait (ROS time since its arrival).
+// has one or it has waited wrench_wait since its arrival, on the SteadyClock
+// and in ROS time both. The wait bounds transport delay (another connection,
+// the publisher's scheduling), which passes on the steady clock: ROS time may
+// run fast (a bag player catching up after a stall) or jump, and on ROS time
+// alone held joint states would expire while their wrench is a wall-clock
+// millisecond away. ROS time standing still (a paused player or simulator)
+// pauses the wrench's producer too, so the wait does not expire then either.
+// Without a clock (nullptr: deterministic replay with no transport, the
+// tests) the wait is on ROS time alone.
 //
 // Moving base (PipelineConfig::world_frame set). The model has a floating
 // root joint (UrdfOptions base_joint "floating"): q = [x y z qx qy qz qw] of
@@ -124,7 +132,7 @@ struct PipelineConfig {
   double sample_rate_hz = 0.0;  // 0 = median of the first kRateWindow intervals
   double wrench_max_age = 0.05; // s: candidates lie within this of the stamp (per input: max_age)
   bool stale_skip = false;      // stale wrench: false "zero", true "skip"
-  double wrench_wait = 0.0;     // s of ROS time a joint state may wait for wrenches
+  double wrench_wait = 0.0;     // s a joint state may wait for wrenches (steady clock and ROS time)
   bool publish_induced = false; // fill InducedAccelerations (moving base: + "base_residual")
   double marker_scale = 0.01;   // marker length per unit effort, m/(N*m) (m/N)
   std::vector<WrenchInputConfig> wrenches;
@@ -177,6 +185,17 @@ class BasePoseSource {
                          size_t len) = 0;
 };
 
+// The clock wrench_wait is measured on besides ROS time (the node:
+// std::chrono::steady_clock; the tests fake it).
+class SteadyClock {
+ public:
+  virtual ~SteadyClock() = default;
+  // Seconds from any fixed origin, never decreasing, unaffected by ROS time
+  // (sim time, playback rate, pauses, jumps). Called from on_joint_state /
+  // on_wrench / poll; it should not block.
+  virtual double steady_seconds() = 0;
+};
+
 class KineticsPipeline {
  public:
   static constexpr int kWrenchCapacity = 512;  // samples per input: 0.5 s at 1 kHz
@@ -186,11 +205,12 @@ class KineticsPipeline {
 
   // Takes ownership of the model: fixed base when cfg.world_frame is empty,
   // else a floating root joint and a pose source `base` (not owned, outlives
-  // the pipeline); every other moving joint one-dof.
+  // the pipeline); every other moving joint one-dof. `clock` (not owned,
+  // outlives the pipeline; nullptr: ROS time alone) times wrench_wait.
   // Throws UrdfError (unknown wrench link, unsupported joint) or
   // std::invalid_argument (a parameter out of range), naming it.
   KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink,
-                   BasePoseSource *base = nullptr);
+                   BasePoseSource *base = nullptr, SteadyClock *clock = nullptr);
   ~KineticsPipeline();
   KineticsPipeline(const KineticsPipeline &) = delete;
   KineticsPipeline &operator=(const KineticsPipeline &) = delete;
@@ -215,8 +235,8 @@ class KineticsPipeline {
   Reason on_wrench(int input, const geometry_msgs::WrenchStamped &w,
                    const ros::Time &now, const double *R, const double *p);
 
-  // Releases held joint states whose wait has expired (call periodically
-  // when wrench_wait > 0).
+  // Releases held joint states whose wait has expired at ROS time now and
+  // the clock's time (call periodically when wrench_wait > 0).
   void poll(const ros::Time &now);
 
   // Drops every held sample and history; the next joint state starts afresh.
@@ -269,7 +289,8 @@ class KineticsPipeline {
     bool filt_ready = false;
   };
   struct Held {
-    ros::Time stamp, arrival;
+    ros::Time stamp, arrival;  // arrival: ROS time
+    double arrival_steady;     // s, SteadyClock (0 without one)
     bool has_qd;
     bool has_pose;  // moving base: the pose is in the slot's q
   };
@@ -285,7 +306,8 @@ class KineticsPipeline {
   bool inputs_ready(const ros::Time &t) const;
   Reason take_pose(int slot);
   void base_velocity();
-  Reason release(const ros::Time &now, bool force_one);
+  double steady_now() const;
+  Reason release(const ros::Time &now, double steady, bool force_one);
   Reason process(int slot);
   Reason compute(const ros::Time &t, const double *q_raw);
   bool outputs_finite() const;
@@ -303,6 +325,7 @@ class KineticsPipeline {
   PipelineConfig cfg_;
   OutputSink *sink_;
   BasePoseSource *base_;
+  SteadyClock *clock_;
   bool floating_;
   int root_link_;
   int nq_, nv_;                         // model coordinates

@@ -5,8 +5,9 @@
 // world_frame, not into the moving pelvis) first, then the joint state
 // (positions only).
 //   1. Connection: the pose and joints at the motion's start (static), until
-//      joint_efforts and base_residual arrive (our subscriptions and the
-//      node's tf listener may connect late: provoked, not awaited once).
+//      joint_efforts, base_residual, joint_kinetics and induced_accelerations
+//      arrive (our subscriptions and the node's tf listener may connect late:
+//      provoked, not awaited once).
 //   2. Stream: 100 samples, 5 ms apart, of jkt::BaseMotion for the pelvis and
 //      joints quadratic in time. Every sample gives an output; from the fifth
 //      on (three positions for a velocity, three velocities for an
@@ -17,6 +18,14 @@
 //      (include/jk/filter.h); the pipeline test measures 2.4e-4 N m at
 //      h = 1 ms with this motion, i.e. ~6e-3 at 5 ms, on efforts of order
 //      100: 1e-3 relative to max(1, max |effort|) leaves a margin of ~10.
+//      induced_accelerations (publish_induced): rows the joints, sources
+//      effort:<joint> per joint, gravity, velocity, wrench:grf, base_residual,
+//      each row summing to joint_kinetics' acceleration of that stamp.
+//      Tolerance kInducedTol: rounding only (float64 goes over the wire
+//      unchanged): the sum of the columns is M^-1 applied to the split of
+//      the full tau, ~cond(M) eps of the largest entry off the acceleration
+//      used; measured 7e-16 here (test_kinetics_pipeline_base: below 3e-14
+//      on other states of this model), 1e-11 as there.
 //   3. No pose: 5 joint states with no transform on /tf (later than the last
 //      one: tf would have to extrapolate). Each waits wrench_wait and is
 //      rejected; /diagnostics counts exactly 5 more "no base pose". (The
@@ -26,6 +35,8 @@
 //      for a phase-3 stamp, and phase 4 is right again from its fifth sample.
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/TransformStamped.h>
+#include <joint_kinetics/InducedAccelerations.h>
+#include <joint_kinetics/JointKinetics.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 
@@ -43,6 +54,7 @@
 namespace {
 
 constexpr double kRel = 1e-3;
+constexpr double kInducedTol = 1e-11;  // of max(1, largest induced entry): rounding (above)
 constexpr double kStep = 0.005;  // s between stamps
 constexpr int kStream = 100, kRewarm = 10, kMissing = 5, kResume = 20;
 // the force plate in world (rotated 30 deg about z) and the force on the
@@ -66,7 +78,7 @@ class MovingBase : public ::testing::Test {
  protected:
   MovingBase()
       : ref(jkr::robot_description()), grf(rig.nh, "grf"), residual(rig.nh, "base_residual"),
-        diag(rig.nh, "/diagnostics") {
+        kinetics(rig.nh, "joint_kinetics"), induced(rig.nh, "induced_accelerations"), diag(rig.nh, "/diagnostics") {
     jkr::rpy_matrix(0.0, 0.0, kPlateYaw, plate_R);
     geometry_msgs::TransformStamped T;
     T.header.stamp = ros::Time::now();
@@ -140,12 +152,18 @@ class MovingBase : public ::testing::Test {
           << "no joint_efforts for the last sample";
       ASSERT_GE(residual.wait_stamp(t0 + ros::Duration((n - 1) * kStep), 10.0), 0)
           << "no base_residual for the last sample";
+      ASSERT_GE(kinetics.wait_stamp(t0 + ros::Duration((n - 1) * kStep), 10.0), 0)
+          << "no joint_kinetics for the last sample";
+      ASSERT_GE(induced.wait_stamp(t0 + ros::Duration((n - 1) * kStep), 10.0), 0)
+          << "no induced_accelerations for the last sample";
     }
   }
   // Checks the outputs for samples `from`..n-1 of a stream from t0 / s0.
   void check(const ros::Time &t0, double s0, int from, int n, const std::string &what) {
     const std::vector<sensor_msgs::JointState> eff = rig.efforts.messages();
     const std::vector<geometry_msgs::WrenchStamped> res = residual.messages();
+    const std::vector<joint_kinetics::JointKinetics> kin = kinetics.messages();
+    const std::vector<joint_kinetics::InducedAccelerations> ind = induced.messages();
     std::vector<double> q, qd, qdd, tau(ref.m->nv);
     jkt::BaseMotion::State x;
     int compared = 0;
@@ -178,9 +196,38 @@ class MovingBase : public ::testing::Test {
       const double got[6] = {w.torque.x, w.torque.y, w.torque.z, w.force.x, w.force.y, w.force.z};
       for (int c = 0; c < 6; c++) EXPECT_NEAR(got[c], tau[c], kRel * scale) << what << " sample " << i << " " << c;
       EXPECT_EQ(r->header.frame_id, "pelvis");
+      const auto k = std::find_if(kin.begin(), kin.end(), [&](const joint_kinetics::JointKinetics &m) {
+        return m.header.stamp == t;
+      });
+      const auto a = std::find_if(ind.begin(), ind.end(), [&](const joint_kinetics::InducedAccelerations &m) {
+        return m.header.stamp == t;
+      });
+      ASSERT_TRUE(k != kin.end() && a != ind.end()) << what << ": no joint_kinetics or induced for sample " << i;
+      expect_induced(*a, *k, what + " sample " + std::to_string(i));
       compared++;
     }
     EXPECT_EQ(compared, n - from);
+  }
+  // Rows the joints; sources effort:<joint> per joint, gravity, velocity,
+  // wrench:grf, base_residual; each row sums to the acceleration used.
+  void expect_induced(const joint_kinetics::InducedAccelerations &a, const joint_kinetics::JointKinetics &k,
+                      const std::string &what) const {
+    const std::vector<std::string> &joints = rig.ref.joints();
+    const size_t nj = joints.size(), ns = nj + 4;
+    EXPECT_EQ(a.name, joints) << what;
+    ASSERT_EQ(a.source.size(), ns) << what;
+    for (size_t j = 0; j < nj; j++) EXPECT_EQ(a.source[j], "effort:" + joints[j]) << what;
+    const std::vector<std::string> tail(a.source.end() - 4, a.source.end());
+    EXPECT_EQ(tail, (std::vector<std::string>{"gravity", "velocity", "wrench:grf", "base_residual"})) << what;
+    ASSERT_EQ(a.acceleration.size(), nj * ns) << what;
+    ASSERT_EQ(k.acceleration.size(), nj) << what;
+    double biggest = 1.0;
+    for (double x : a.acceleration) biggest = std::max(biggest, std::abs(x));
+    for (size_t i = 0; i < nj; i++) {
+      double sum = 0.0;
+      for (size_t s = 0; s < ns; s++) sum += a.acceleration[i * ns + s];
+      EXPECT_NEAR(sum, k.acceleration[i], kInducedTol * biggest) << what << " " << joints[i];
+    }
   }
   // "count: no base pose" of the node's status in a diagnostics message (-1: no status)
   static long no_pose_count(const diagnostic_msgs::DiagnosticArray &a) {
@@ -206,10 +253,15 @@ class MovingBase : public ::testing::Test {
   tf2_ros::StaticTransformBroadcaster tf_static;
   jkr::Outbox<geometry_msgs::WrenchStamped> grf;
   jkr::Inbox<geometry_msgs::WrenchStamped> residual;
+  jkr::Inbox<joint_kinetics::JointKinetics> kinetics;
+  jkr::Inbox<joint_kinetics::InducedAccelerations> induced;
   jkr::Inbox<diagnostic_msgs::DiagnosticArray> diag;
 };
 
 TEST_F(MovingBase, ResidualAndEffortsFromTfPoseAndNoPoseRejected) {
+  bool induced_on = false;
+  ASSERT_TRUE(ros::param::get("/joint_kinetics/publish_induced", induced_on) && induced_on)
+      << "the .test sets publish_induced";
   char name[64];
   for (int k = 0; k < rig.ref.nv(); k++) {
     ASSERT_EQ(jk_model_dof_name(ref.m.get(), 6 + k, name, sizeof name), JK_OK);
@@ -221,6 +273,8 @@ TEST_F(MovingBase, ResidualAndEffortsFromTfPoseAndNoPoseRejected) {
   auto still = [&] { send(rig.next_stamp(kStep), -1.0, true); };
   ASSERT_TRUE(jkr::send_until(rig.efforts, 1, still, 20.0)) << "no joint_efforts within 20 s";
   ASSERT_TRUE(jkr::send_until(residual, 1, still, 20.0)) << "no base_residual within 20 s";
+  ASSERT_TRUE(jkr::send_until(kinetics, 1, still, 20.0)) << "no joint_kinetics within 20 s";
+  ASSERT_TRUE(jkr::send_until(induced, 1, still, 20.0)) << "no induced_accelerations within 20 s";
 
   // 2. stream
   const ros::Time t0 = rig.next_stamp(kStep);
