@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "joint_kinetics/wrench_msg.h"
 #include "kinetics_pipeline.h"
 
 #ifdef JK_COUNT_ALLOC
@@ -59,12 +60,7 @@ geometry_msgs::WrenchStamped wrench(double t, const std::string &frame, const do
   geometry_msgs::WrenchStamped m;
   m.header.stamp = ros::Time(t);
   m.header.frame_id = frame;
-  m.wrench.torque.x = w[0];
-  m.wrench.torque.y = w[1];
-  m.wrench.torque.z = w[2];
-  m.wrench.force.x = w[3];
-  m.wrench.force.y = w[4];
-  m.wrench.force.z = w[5];
+  jk::wrench_to_msg(w, m.wrench);
   return m;
 }
 
@@ -161,8 +157,8 @@ TEST(Pipeline, StaticPoseWithLinkAndTfWrenchesEqualsRnea) {
     const int b = o.m->dof_body[j];
     const auto &r = p.reactions()[j];
     EXPECT_EQ(r.header.frame_id, o.m->link_name[o.m->body_link[b]]);
-    const double got[6] = {r.wrench.torque.x, r.wrench.torque.y, r.wrench.torque.z,
-                           r.wrench.force.x,  r.wrench.force.y,  r.wrench.force.z};
+    double got[6];
+    jk::wrench_from_msg(r.wrench, got);
     for (int c = 0; c < 6; c++) EXPECT_NEAR(got[c], o.d->f[6 * b + c], 1e-9 * 50) << kJoints[j] << " " << c;
   }
   // induced accelerations: 7 effort sources + gravity + velocity + 2 wrenches
@@ -785,8 +781,8 @@ TEST(Pipeline, EveryOutputOfAMovingSampleAgreesWithTheCore) {
     const auto &r = p.reactions()[j];
     EXPECT_EQ(r.header.frame_id, m->link_name[m->body_link[body]]) << kJoints[j];
     EXPECT_EQ(r.header.stamp, stamp);
-    const double got[6] = {r.wrench.torque.x, r.wrench.torque.y, r.wrench.torque.z,
-                           r.wrench.force.x,  r.wrench.force.y,  r.wrench.force.z};
+    double got[6];
+    jk::wrench_from_msg(r.wrench, got);
     for (int c = 0; c < 6; c++) EXPECT_NEAR(got[c], o.d->f[6 * body + c], 1e-9 * 50) << kJoints[j] << " " << c;
   }
 

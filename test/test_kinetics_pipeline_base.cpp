@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "base_motion.h"
+#include "joint_kinetics/wrench_msg.h"
 #include "kinetics_pipeline.h"
 
 #ifdef JK_COUNT_ALLOC
@@ -113,8 +114,9 @@ sensor_msgs::JointState joint_state(const ros::Time &t, const std::vector<std::s
 }
 
 std::array<double, 6> residual(const jk::KineticsPipeline &p) {
-  const auto &w = p.base_residual().wrench;
-  return {w.torque.x, w.torque.y, w.torque.z, w.force.x, w.force.y, w.force.z};
+  std::array<double, 6> r;
+  jk::wrench_from_msg(p.base_residual().wrench, r.data());
+  return r;
 }
 
 // One rigid body (a massless link on a hinge held still, so that the joint
@@ -217,12 +219,8 @@ geometry_msgs::WrenchStamped wrench(const ros::Time &t, const std::string &frame
   geometry_msgs::WrenchStamped w;
   w.header.stamp = t;
   w.header.frame_id = frame;
-  w.wrench.torque.x = n[0];
-  w.wrench.torque.y = n[1];
-  w.wrench.torque.z = n[2];
-  w.wrench.force.x = f[0];
-  w.wrench.force.y = f[1];
-  w.wrench.force.z = f[2];
+  const double nf[6] = {n[0], n[1], n[2], f[0], f[1], f[2]};
+  jk::wrench_to_msg(nf, w.wrench);
   return w;
 }
 

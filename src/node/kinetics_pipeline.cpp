@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "joint_kinetics/wrench_msg.h"
+
 namespace jk {
 
 namespace {
@@ -691,12 +693,7 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
     const double *f = &react_[6 * b];
     geometry_msgs::WrenchStamped &r = reactions_[k];
     r.header.stamp = stamp;
-    r.wrench.torque.x = f[0];
-    r.wrench.torque.y = f[1];
-    r.wrench.torque.z = f[2];
-    r.wrench.force.x = f[3];
-    r.wrench.force.y = f[4];
-    r.wrench.force.z = f[5];
+    wrench_to_msg(f, r.wrench);
 
     // arrow along +-axis, length |effort| * scale; red generation, blue absorption
     visualization_msgs::Marker &mk = markers_.markers[k];
@@ -715,12 +712,7 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
     // the floating joint's efforts [n; f] (S = identity): root frame, about its origin
     geometry_msgs::WrenchStamped &r = base_residual_;
     r.header.stamp = stamp;
-    r.wrench.torque.x = tau_[0];
-    r.wrench.torque.y = tau_[1];
-    r.wrench.torque.z = tau_[2];
-    r.wrench.force.x = tau_[3];
-    r.wrench.force.y = tau_[4];
-    r.wrench.force.z = tau_[5];
+    wrench_to_msg(tau_.data(), r.wrench);
   }
   if (cfg_.publish_induced) {
     induced_.header.stamp = stamp;
@@ -757,8 +749,8 @@ Reason KineticsPipeline::accept_wrench(int input, const geometry_msgs::WrenchSta
   const ros::Time &t = w.header.stamp;
   if (t.isZero()) return reject(Reason::kZeroStamp, "wrench '%s': header.stamp is 0", topic);
   if (w.header.frame_id.empty()) return reject(Reason::kEmptyFrame, "wrench '%s': header.frame_id is empty", topic);
-  const double raw[6] = {w.wrench.torque.x, w.wrench.torque.y, w.wrench.torque.z,
-                         w.wrench.force.x,  w.wrench.force.y,  w.wrench.force.z};
+  double raw[6];
+  wrench_from_msg(w.wrench, raw);
   static const char *const kComp[6] = {"torque.x", "torque.y", "torque.z", "force.x", "force.y", "force.z"};
   for (int c = 0; c < 6; c++)
     if (!std::isfinite(raw[c])) return reject(Reason::kNonFinite, "wrench '%s': %s is %g", topic, kComp[c], raw[c]);

@@ -37,6 +37,7 @@
 #include <tf2/LinearMath/Quaternion.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
+#include "joint_kinetics/wrench_msg.h"
 #include "simulation.h"
 
 namespace {
@@ -285,12 +286,7 @@ class SimulatorNode {
     if (sim_->has_contact()) {
       const auto &w = sim_->plate_wrench();
       wrench_msg_.header.stamp = stamp;
-      wrench_msg_.wrench.torque.x = w[0];
-      wrench_msg_.wrench.torque.y = w[1];
-      wrench_msg_.wrench.torque.z = w[2];
-      wrench_msg_.wrench.force.x = w[3];
-      wrench_msg_.wrench.force.y = w[4];
-      wrench_msg_.wrench.force.z = w[5];
+      jk::wrench_to_msg(w.data(), wrench_msg_.wrench);
       wrench_pub_.publish(wrench_msg_);
     }
     states_msg_.header.stamp = truth_msg_.header.stamp = stamp;

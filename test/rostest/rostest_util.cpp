@@ -83,12 +83,8 @@ geometry_msgs::WrenchStamped wrench(const std::string &frame, const ros::Time &s
   geometry_msgs::WrenchStamped w;
   w.header.stamp = stamp;
   w.header.frame_id = frame;
-  w.wrench.torque.x = n[0];
-  w.wrench.torque.y = n[1];
-  w.wrench.torque.z = n[2];
-  w.wrench.force.x = f[0];
-  w.wrench.force.y = f[1];
-  w.wrench.force.z = f[2];
+  const double nf[6] = {n[0], n[1], n[2], f[0], f[1], f[2]};
+  jk::wrench_to_msg(nf, w.wrench);
   return w;
 }
 

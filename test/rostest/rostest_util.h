@@ -24,6 +24,7 @@
 
 #include "jk/dynamics.h"
 #include "joint_kinetics/urdf_model.h"
+#include "joint_kinetics/wrench_msg.h"
 
 namespace jkr {
 

@@ -192,8 +192,8 @@ class MovingBase : public ::testing::Test {
       jkr::expect_efforts(*e, rig.ref, joints, kRel, what + " sample " + std::to_string(i));
       double scale = 1.0;
       for (int c = 0; c < 6; c++) scale = std::max(scale, std::abs(tau[c]));
-      const auto &w = r->wrench;
-      const double got[6] = {w.torque.x, w.torque.y, w.torque.z, w.force.x, w.force.y, w.force.z};
+      double got[6];
+      jk::wrench_from_msg(r->wrench, got);
       for (int c = 0; c < 6; c++) EXPECT_NEAR(got[c], tau[c], kRel * scale) << what << " sample " << i << " " << c;
       EXPECT_EQ(r->header.frame_id, "pelvis");
       const auto k = std::find_if(kin.begin(), kin.end(), [&](const joint_kinetics::JointKinetics &m) {

@@ -274,8 +274,8 @@ TEST_F(Outputs, EveryTopicPublishedWithSaneContent) {
     const std::vector<geometry_msgs::WrenchStamped> rs = reactions[j]->messages();
     const geometry_msgs::WrenchStamped *r = at_stamp(rs, last);
     ASSERT_TRUE(r);
-    const double got[6] = {r->wrench.torque.x, r->wrench.torque.y, r->wrench.torque.z,
-                           r->wrench.force.x,  r->wrench.force.y,  r->wrench.force.z};
+    double got[6];
+    jk::wrench_from_msg(r->wrench, got);
     const int b = m->dof_body[j];
     for (int c = 0; c < 6; c++) EXPECT_NEAR(got[c], d->f[6 * b + c], 1e-8 * scale) << J << " reaction " << c;
   }

@@ -170,11 +170,7 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   for (const auto &x : plate.messages()) wr[index(x.header.stamp)] = x;
   ASSERT_FALSE(est.empty());
 
-  auto wrench6 = [&](long k, double w[6]) {
-    const auto &x = wr.at(k).wrench;
-    const double v[6] = {x.torque.x, x.torque.y, x.torque.z, x.force.x, x.force.y, x.force.z};
-    std::copy(v, v + 6, w);
-  };
+  auto wrench6 = [&](long k, double w[6]) { jk::wrench_from_msg(wr.at(k).wrench, w); };
   // non-inertial joint forces n(q, v, F) at step k: RNEA at zero acceleration
   auto nonin = [&](long k, double out[]) {
     const auto &s = tr.at(k);
