@@ -2,6 +2,7 @@
 // message that names the link, joint or argument.
 #include "jk_test_util.h"
 
+#include <algorithm>
 #include <functional>
 #include <limits>
 
@@ -16,6 +17,23 @@ struct BuilderCase {
   int code;
   const char *mentions;
 };
+
+// A builder holding link "base" (the root); *arm is the second link's
+// valid definition (revolute joint "elbow"), for the caller to spoil.
+jk_builder *base_and_arm(jk_link_def *arm) {
+  jk_builder *b = jk_builder_create();
+  jk_link_def root = jk_default_link_def();
+  root.name = "base";
+  EXPECT_EQ(jk_builder_add_link(b, &root), 0);
+  *arm = jk_default_link_def();
+  arm->name = "arm";
+  arm->parent = 0;
+  arm->joint_name = "elbow";
+  arm->joint_type = JK_JOINT_REVOLUTE;
+  arm->mass = 1;
+  arm->inertia[0] = arm->inertia[1] = arm->inertia[2] = 0.1;
+  return b;
+}
 
 TEST(BadInput, BuilderRejectsEachBadLink) {
   const BuilderCase cases[] = {
@@ -34,27 +52,137 @@ TEST(BadInput, BuilderRejectsEachBadLink) {
       {"reflection", [](jk_link_def &d) { d.joint_rot[8] = -1; }, JK_E_ROTATION, "'elbow'"},
       {"zero axis", [](jk_link_def &d) { d.axis[0] = d.axis[1] = d.axis[2] = 0; }, JK_E_AXIS, "'elbow'"},
       {"negative mass", [](jk_link_def &d) { d.mass = -1; }, JK_E_MASS, "'arm'"},
-      {"negative inertia", [](jk_link_def &d) { d.inertia[0] = -0.1; }, JK_E_INERTIA, "'arm'"},
-      {"indefinite products", [](jk_link_def &d) { d.inertia[3] = 0.5; }, JK_E_INERTIA, "'arm'"},
-      {"triangle", [](jk_link_def &d) { d.inertia[2] = 0.5; }, JK_E_TRIANGLE, "triangle"},
   };
   for (const auto &c : cases) {
-    jk_builder *b = jk_builder_create();
-    jk_link_def root = jk_default_link_def();
-    root.name = "base";
-    ASSERT_EQ(jk_builder_add_link(b, &root), 0);
-    jk_link_def d = jk_default_link_def();
-    d.name = "arm";
-    d.parent = 0;
-    d.joint_name = "elbow";
-    d.joint_type = JK_JOINT_REVOLUTE;
-    d.mass = 1;
-    d.inertia[0] = d.inertia[1] = d.inertia[2] = 0.1;
+    jk_link_def d;
+    jk_builder *b = base_and_arm(&d);
     c.spoil(d);
     EXPECT_EQ(jk_builder_add_link(b, &d), c.code) << c.what;
     EXPECT_NE(std::string(jk_builder_error(b)).find(c.mentions), std::string::npos)
         << c.what << ": " << jk_builder_error(b);
     EXPECT_STRNE(jk_strerror(c.code), "unknown error");
+    jk_builder_destroy(b);
+  }
+}
+
+// The inertia is checked per body after welding (jk_builder_finish), never
+// for the world body: what breaks the mathematics is refused, what is only
+// physically impossible is warned about, and repair_inertia repairs both.
+struct BodyCase {
+  const char *what;
+  std::function<void(jk_link_def &)> spoil;  // applied to link "arm"
+  bool refused;
+  const char *mentions;  // in the error, or in the warnings ("" = none)
+};
+
+// base_and_arm with the arm spoiled, finished
+jk_model *finish_arm(const std::function<void(jk_link_def &)> &spoil, int repair,
+                     std::string *error, std::string *warnings) {
+  jk_link_def d;
+  jk_builder *b = base_and_arm(&d);
+  jk_builder_set_repair_inertia(b, repair);
+  spoil(d);
+  EXPECT_EQ(jk_builder_add_link(b, &d), 1);
+  jk_model *m = jk_builder_finish(b);
+  *error = jk_builder_error(b);
+  *warnings = jk_builder_warnings(b);
+  jk_builder_destroy(b);
+  return m;
+}
+
+TEST(BadInput, BuilderChecksEachBodyInertia) {
+  const BodyCase cases[] = {
+      {"negative inertia", [](jk_link_def &d) { d.inertia[0] = -0.1; }, true, "link 'arm'"},
+      {"indefinite products", [](jk_link_def &d) { d.inertia[3] = 0.5; }, true, "positive semi-definite"},
+      {"overflow", [](jk_link_def &d) { d.mass = 1e300; d.com[0] = 1e200; }, true, "overflows"},
+      {"triangle", [](jk_link_def &d) { d.inertia[2] = 0.5; }, false, "triangle inequality"},
+      {"valid", [](jk_link_def &) {}, false, ""},
+  };
+  for (const auto &c : cases) {
+    std::string error, warnings;
+    jk_model *m = finish_arm(c.spoil, 0, &error, &warnings);
+    EXPECT_EQ(m == nullptr, c.refused) << c.what;
+    const std::string &text = c.refused ? error : warnings;
+    if (*c.mentions)
+      EXPECT_NE(text.find(c.mentions), std::string::npos) << c.what << ": " << text;
+    else
+      EXPECT_EQ(text, "") << c.what;
+    if (!c.refused) EXPECT_NE(warnings.find(*c.mentions ? "'arm'" : ""), std::string::npos);
+    jk_model_destroy(m);
+  }
+  EXPECT_STRNE(jk_strerror(JK_E_INERTIA), "unknown error");
+}
+
+// repair_inertia: the rotational inertia about the com becomes trace / 3
+// times the identity (here com = (0.2, 0, 0), mass 2: body inertia about the
+// origin = mean 1 + 2 (|c|^2 1 - c c^T), by hand), and says so.
+TEST(BadInput, BuilderRepairsInertiaOnRequest) {
+  struct Case {
+    const char *what;
+    double I[6];
+    double mean;
+  };
+  const Case cases[] = {{"triangle", {0.1, 0.1, 0.5, 0, 0, 0}, 0.7 / 3},
+                        {"negative", {-0.1, 0.1, 0.1, 0, 0, 0}, 0.1 / 3},
+                        {"negative trace", {-0.3, 0.1, 0.1, 0, 0, 0}, 0.0}};
+  for (const Case &c : cases) {
+    std::string error, warnings;
+    jk_model *m = finish_arm(
+        [&](jk_link_def &d) {
+          d.mass = 2;
+          d.com[0] = 0.2;
+          std::copy(c.I, c.I + 6, d.inertia);
+        },
+        1, &error, &warnings);
+    ASSERT_NE(m, nullptr) << c.what << ": " << error;
+    EXPECT_NE(warnings.find("repaired to"), std::string::npos) << c.what << ": " << warnings;
+    EXPECT_NE(warnings.find("link 'arm'"), std::string::npos) << warnings;
+    const double expect[6] = {c.mean, c.mean + 2 * 0.04, c.mean + 2 * 0.04, 0, 0, 0};
+    for (int k = 0; k < 6; k++) EXPECT_NEAR(m->body_inertia[6 + k], expect[k], 1e-15) << c.what << k;
+    jk_model_destroy(m);
+  }
+}
+
+// Only the welded composite matters: a link that is impossible alone (a
+// sensor's rounded-off numbers) welded into a heavy body passes, and so does
+// a dummy inertia on the root link of a fixed base (body 0, the world),
+// which is checked when that link moves (floating base).
+TEST(BadInput, BuilderChecksCompositesNotLinks) {
+  for (jk_joint_type base : {JK_JOINT_FIXED, JK_JOINT_FLOATING}) {
+    jk_builder *b = jk_builder_create();
+    jk_link_def root = jk_default_link_def();
+    root.name = "base";
+    root.joint_type = base;
+    root.mass = 1e-6;  // principal moments 0, 3e-6, 0: breaks the triangle inequality
+    root.inertia[1] = 3e-6;
+    ASSERT_EQ(jk_builder_add_link(b, &root), 0);
+    jk_link_def arm = jk_default_link_def();
+    arm.name = "arm";
+    arm.parent = 0;
+    arm.joint_name = "elbow";
+    arm.joint_type = JK_JOINT_REVOLUTE;
+    arm.mass = 5;
+    arm.inertia[0] = arm.inertia[1] = arm.inertia[2] = 0.1;
+    ASSERT_EQ(jk_builder_add_link(b, &arm), 1);
+    jk_link_def imu = jk_default_link_def();
+    imu.name = "imu";
+    imu.parent = 1;
+    imu.joint_name = "imu_weld";
+    imu.mass = 0.01;
+    imu.inertia[0] = -1e-7;  // not positive semi-definite alone
+    imu.joint_pos[0] = 0.1;
+    ASSERT_EQ(jk_builder_add_link(b, &imu), 2);
+    jk_model *m = jk_builder_finish(b);
+    ASSERT_NE(m, nullptr) << jk_builder_error(b);
+    const std::string w = jk_builder_warnings(b);
+    if (base == JK_JOINT_FIXED) {
+      EXPECT_EQ(w, "");
+    } else {
+      EXPECT_NE(w.find("link 'base'"), std::string::npos) << w;
+      EXPECT_NE(w.find("triangle"), std::string::npos) << w;
+      EXPECT_EQ(w.find("'arm'"), std::string::npos) << w;
+    }
+    jk_model_destroy(m);
     jk_builder_destroy(b);
   }
 }

@@ -51,14 +51,35 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q,
 int jk_crba(const jk_model *m, jk_data *d, const double *q);
 
 /* Factor d->M = L^T L exploiting the tree's sparsity (RBDA Table 6.3), into
- * d->L. JK_E_SINGULAR (naming the joint) if M is not positive definite. */
+ * d->L. JK_E_SINGULAR (naming the joint) if M is not positive definite.
+ * With mimic joints it factors the mass matrix of the independent
+ * coordinates, G^T M G (G: d q_full / d q_independent), densely (couplings
+ * cross branches of the tree), in the rows and columns of the independent
+ * coordinates. */
 int jk_factor(const jk_model *m, jk_data *d);
 
-/* x <- M^-1 x using d->L (after jk_factor). x (nv). */
+/* x <- M^-1 x using d->L (after jk_factor). x (nv). With mimic joints
+ * x <- G (G^T M G)^-1 G^T x: an effort on a follower acts on its master by
+ * virtual work, and the followers' accelerations follow their masters'. */
 void jk_solve(const jk_model *m, const jk_data *d, double *x);
 
+/* Mimic joints (jk_builder_set_mimic). Each is a no-op without them.
+ * q (nq): followers' positions from their masters, multiplier and offset. */
+void jk_mimic_q(const jk_model *m, double *q);
+/* v (nv), a velocity or acceleration: followers' = multiplier * master's. */
+void jk_mimic_v(const jk_model *m, double *v);
+/* tau (nv), full-tree efforts (jk_rnea) -> each master's entry becomes the
+ * generalized force of its independent coordinate, tau_master + sum of
+ * multiplier * tau_follower (virtual work); followers keep their own effort
+ * (what their joint transmits about its axis). Linear: fold each part of a
+ * split alike. */
+void jk_mimic_fold(const jk_model *m, double *tau);
+
 /* Articulated body algorithm forward dynamics (RBDA Table 7.1):
- * q, qd, tau (nv), fext -> qdd (nv). */
+ * q, qd, tau (nv), fext -> qdd (nv). With mimic joints (ABA has no place
+ * for a coupling across the tree) the constrained dynamics by CRBA and
+ * jk_solve instead: qdd = G (G^T M G)^-1 G^T (tau - C - G(q) + J^T f);
+ * q and qd must satisfy the couplings. */
 int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
            const double *tau, const double *fext, double *qdd);
 

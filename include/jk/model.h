@@ -93,9 +93,25 @@ void jk_builder_destroy(jk_builder *b);
 /* Validates and records a link. Returns its link index (>= 0) or a JK_E code;
  * on error jk_builder_error() names the link or joint and what is wrong.
  * Checks: finite numbers, unit-able axis, orthonormal rotation, mass >= 0,
- * inertia positive semi-definite and principal moments obeying the triangle
- * inequality (relative tolerance 1e-9 of the trace), parent already added. */
+ * parent already added. The inertia is checked per body, after welding, by
+ * jk_builder_finish: a small link welded into a heavy one only matters as
+ * part of the composite. */
 int jk_builder_add_link(jk_builder *b, const jk_link_def *def);
+
+/* Joint `joint` follows joint `master` (URDF <mimic>):
+ * q_joint = multiplier * q_master + offset (rad or m). Both must be revolute
+ * or prismatic; resolved by name in jk_builder_finish (the master may be
+ * added later, and may itself follow another joint: the chain is composed).
+ * The model keeps every joint's coordinate (see jk_model.body_mimic). */
+int jk_builder_set_mimic(jk_builder *b, const char *joint, const char *master,
+                         double multiplier, double offset);
+
+/* repair != 0: a body whose inertia is not positive semi-definite or breaks
+ * the triangle inequality gets its rotational inertia about its centre of
+ * mass replaced by the isotropic one of the same trace (MuJoCo's
+ * balanceinertia; zero if the trace is not positive), with a warning saying
+ * what changed. Default 0: refuse the first, warn about the second. */
+int jk_builder_set_repair_inertia(jk_builder *b, int repair);
 
 /* Gravity in the world frame (m/s^2); default (0, 0, -9.81). */
 int jk_builder_set_gravity(jk_builder *b, const double g[3]);
@@ -103,8 +119,21 @@ int jk_builder_set_gravity(jk_builder *b, const double g[3]);
 /* Message for the last error ("" if none). */
 const char *jk_builder_error(const jk_builder *b);
 
+/* Warnings of the last jk_builder_finish, one per line ("" if none): bodies
+ * whose inertia breaks the triangle inequality (physically impossible, but
+ * the dynamics stay well-defined), repairs made. */
+const char *jk_builder_warnings(const jk_builder *b);
+
 /* Builds the model (one allocation). Returns NULL on error (see
- * jk_builder_error). The builder may be destroyed afterwards. */
+ * jk_builder_error). The builder may be destroyed afterwards.
+ * Checks per body, after welding its fixed-joint links, never for body 0
+ * (the world; with a fixed base the root link and what is welded to it):
+ * finite composite mass and inertia, and the rotational inertia about the
+ * composite's centre of mass positive semi-definite (principal moments
+ * >= -1e-9 of their absolute sum: rounding of a parallel-axis shift) --
+ * else JK_E_INERTIA naming the links, unless repaired (above). Principal
+ * moments breaking the triangle inequality (by more than the same
+ * tolerance) give a warning naming the links. Resolves the mimic joints. */
 typedef struct jk_model jk_model;
 jk_model *jk_builder_finish(jk_builder *b);
 
@@ -113,6 +142,7 @@ struct jk_model {
   int nq;                 /* position coordinates */
   int nv;                 /* velocity coordinates (degrees of freedom) */
   int nlink;              /* URDF links, including welded ones */
+  int nmimic;             /* joints that follow another joint (URDF <mimic>) */
   double gravity[3];      /* world frame, m/s^2 */
 
   /* bodies */
@@ -132,10 +162,23 @@ struct jk_model {
   double *body_inertia;   /* (nbody x 6) rotational inertia about the body
                              origin, body axes: xx yy zz xy xz yz */
   char **body_jntname;    /* (nbody) joint i's name ("" for body 0) */
+  /* mimic joints: joint i follows joint body_mimic[i] (an independent joint,
+   * chains composed), q_i = body_mimic_mult[i] q_master + body_mimic_offset[i].
+   * Every joint keeps its coordinate: q, qd, qdd and tau are full vectors.
+   * jk_rnea, jk_crba, jk_gravity, jk_coriolis and the energies are those of
+   * the tree and take the followers' values as given (make them consistent
+   * with jk_mimic_q / jk_mimic_v); jk_factor, jk_solve, jk_aba, jk_rk4 and
+   * jk_induced solve the constrained dynamics (see jk_factor). */
+  int *body_mimic;        /* (nbody) master body, -1 if joint i is independent */
+  double *body_mimic_mult;   /* (nbody) multiplier (1 if independent) */
+  double *body_mimic_offset; /* (nbody) rad or m (0 if independent) */
 
   /* velocity coordinates */
   int *dof_body;          /* (nv) body moved by this coordinate */
   int *dof_parent;        /* (nv) previous coordinate towards the root, -1 none */
+  int *dof_chain;         /* (nv) the factor's sparsity (jk_factor): dof_parent
+                             without mimic joints; with them the previous
+                             independent coordinate (dense), -1 for followers */
 
   /* links: every URDF link is a frame fixed in some body */
   int *link_body;         /* (nlink) */

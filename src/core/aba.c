@@ -105,6 +105,20 @@ static int singular(const jk_model *m, jk_data *d, int i) {
                  m->body_jntname[i]);
 }
 
+/* mimic joints couple coordinates across the tree, where ABA has no place
+ * for them: qdd = G (G^T M G)^-1 G^T (tau - bias), bias = RNEA(q, qd, 0, fext),
+ * on the transforms of q already in d */
+static int constrained_fd(const jk_model *m, jk_data *d, const double *qd,
+                          const double *tau, const double *fext, double *qdd) {
+  jk_rnea_pass(m, d, qd, NULL, fext, 1, qdd);
+  jk_crba_pass(m, d);
+  int rc = jk_factor(m, d);
+  if (rc) return rc;
+  for (int k = 0; k < m->nv; k++) qdd[k] = (tau ? tau[k] : 0) - qdd[k];
+  jk_solve(m, d, qdd);
+  return JK_OK;
+}
+
 int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
            const double *tau, const double *fext, double *qdd) {
   if (!m || !d) return JK_E_ARG;
@@ -114,6 +128,7 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
   if (!rc && tau) rc = jk_check_finite(d, "tau", tau, m->nv);
   if (!rc && fext) rc = jk_check_fext(m, d, fext);
   if (rc) return rc;
+  if (m->nmimic) return constrained_fd(m, d, qd, tau, fext, qdd);
 
   int nb = m->nbody, nv = m->nv;
   double *IA = jk_scratch_aba(m, d);   /* (nbody x 21) articulated inertias */

@@ -56,14 +56,37 @@ void jk_crba_pass(const jk_model *m, jk_data *d) {
   }
 }
 
+/* G^T M G into the independent rows and columns of L (followers' rows and
+ * columns folded into their masters'; the followers' own are left over) */
+static void fold_mass_matrix(const jk_model *m, double *L) {
+  int nv = m->nv;
+  for (int i = 1; i < m->nbody; i++) {
+    int j = m->body_mimic[i];
+    if (j < 0) continue;
+    int r = m->body_dofadr[i], a = m->body_dofadr[j];
+    double k = m->body_mimic_mult[i];
+    for (int c = 0; c < nv; c++) L[a * nv + c] += k * L[r * nv + c];
+  }
+  for (int i = 1; i < m->nbody; i++) {
+    int j = m->body_mimic[i];
+    if (j < 0) continue;
+    int r = m->body_dofadr[i], a = m->body_dofadr[j];
+    double k = m->body_mimic_mult[i];
+    for (int c = 0; c < nv; c++) L[c * nv + a] += k * L[c * nv + r];
+  }
+}
+
 int jk_factor(const jk_model *m, jk_data *d) {
   if (!m || !d) return JK_E_ARG;
   int nv = m->nv;
-  const int *lambda = m->dof_parent;
+  /* the tree's sparsity, or dense over the independent coordinates */
+  const int *lambda = m->dof_chain;
   double *L = d->L;
   memcpy(L, d->M, (size_t)nv * (size_t)nv * sizeof(double));
+  if (m->nmimic) fold_mass_matrix(m, L);
   /* RBDA Table 6.3: only entries (k, ancestors of k) are non-zero */
   for (int k = nv - 1; k >= 0; k--) {
+    if (m->nmimic && m->body_mimic[m->dof_body[k]] >= 0) continue; /* follower */
     double dk = L[k * nv + k];
     if (!(dk > 0) || !isfinite(dk)) {
       int b = m->dof_body[k];
@@ -83,15 +106,20 @@ int jk_factor(const jk_model *m, jk_data *d) {
 
 void jk_solve(const jk_model *m, const jk_data *d, double *x) {
   int nv = m->nv;
-  const int *lambda = m->dof_parent;
+  const int *lambda = m->dof_chain;
   const double *L = d->L;
+  int mimic = m->nmimic != 0;
+  if (mimic) jk_mimic_fold(m, x); /* G^T x */
   /* M = L^T L: solve L^T y = x, then L x = y (RBDA Table 6.4) */
   for (int k = nv - 1; k >= 0; k--) {
+    if (mimic && m->body_mimic[m->dof_body[k]] >= 0) continue;
     x[k] /= L[k * nv + k];
     for (int i = lambda[k]; i >= 0; i = lambda[i]) x[i] -= L[k * nv + i] * x[k];
   }
   for (int k = 0; k < nv; k++) {
+    if (mimic && m->body_mimic[m->dof_body[k]] >= 0) continue;
     for (int i = lambda[k]; i >= 0; i = lambda[i]) x[k] -= L[k * nv + i] * x[i];
     x[k] /= L[k * nv + k];
   }
+  if (mimic) jk_mimic_v(m, x); /* G y */
 }

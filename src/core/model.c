@@ -125,12 +125,22 @@ typedef struct {
   size_t name_off, jname_off;
 } link_rec;
 
+typedef struct {
+  size_t joint_off, master_off; /* into names */
+  double mult, offset;
+} mimic_rec;
+
 struct jk_builder {
   link_rec *links;
   int nlink, cap;
+  mimic_rec *mimics;
+  int nmimic, mimic_cap;
   char *names;
   size_t names_len, names_cap;
   double gravity[3];
+  int repair_inertia;
+  char *warnings; /* lines of the last finish, NUL-terminated */
+  size_t warnings_len, warnings_cap;
   char error[256];
 };
 
@@ -144,11 +154,45 @@ jk_builder *jk_builder_create(void) {
 void jk_builder_destroy(jk_builder *b) {
   if (!b) return;
   free(b->links);
+  free(b->mimics);
   free(b->names);
+  free(b->warnings);
   free(b);
 }
 
 const char *jk_builder_error(const jk_builder *b) { return b ? b->error : "no builder"; }
+
+const char *jk_builder_warnings(const jk_builder *b) {
+  return b && b->warnings ? b->warnings : "";
+}
+
+/* appends one line to the warnings; an allocation failure drops the line
+ * (the model is still right) */
+static void bwarn(jk_builder *b, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+static void bwarn(jk_builder *b, const char *fmt, ...) {
+  char line[1024];
+  va_list ap;
+  va_start(ap, fmt);
+  int n = vsnprintf(line, sizeof line, fmt, ap);
+  va_end(ap);
+  if (n < 0) return;
+  size_t len = strlen(line);
+  if (b->warnings_len + len + 2 > b->warnings_cap) {
+    size_t cap = 2 * (b->warnings_len + len + 2) + 256;
+    char *p = realloc(b->warnings, cap);
+    if (!p) return;
+    b->warnings = p;
+    b->warnings_cap = cap;
+  }
+  memcpy(b->warnings + b->warnings_len, line, len);
+  b->warnings_len += len;
+  b->warnings[b->warnings_len++] = '\n';
+  b->warnings[b->warnings_len] = 0;
+}
 
 static int bfail(jk_builder *b, int code, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -184,6 +228,40 @@ int jk_builder_set_gravity(jk_builder *b, const double g[3]) {
   if (!b || !g) return JK_E_ARG;
   if (!jk_vec_finite(g, 3)) return bfail(b, JK_E_NONFINITE, "gravity is not finite");
   memcpy(b->gravity, g, sizeof b->gravity);
+  return JK_OK;
+}
+
+int jk_builder_set_repair_inertia(jk_builder *b, int repair) {
+  if (!b) return JK_E_ARG;
+  b->repair_inertia = repair != 0;
+  return JK_OK;
+}
+
+int jk_builder_set_mimic(jk_builder *b, const char *joint, const char *master, double multiplier,
+                         double offset) {
+  if (!b) return JK_E_ARG;
+  if (!joint || !*joint || !master || !*master)
+    return bfail(b, JK_E_NAME, "mimic: empty joint or master name");
+  if (!isfinite(multiplier) || !isfinite(offset))
+    return bfail(b, JK_E_NONFINITE, "joint '%s': mimic multiplier %g or offset %g is not finite",
+                 joint, multiplier, offset);
+  if (!strcmp(joint, master)) return bfail(b, JK_E_JOINT, "joint '%s' mimics itself", joint);
+  for (int i = 0; i < b->nmimic; i++)
+    if (!strcmp(bname(b, b->mimics[i].joint_off), joint))
+      return bfail(b, JK_E_NAME, "joint '%s' has two mimic definitions", joint);
+  if (b->nmimic == b->mimic_cap) {
+    int cap = 2 * b->mimic_cap + 4;
+    mimic_rec *p = realloc(b->mimics, (size_t)cap * sizeof *p);
+    if (!p) return bfail(b, JK_E_NOMEM, "out of memory");
+    b->mimics = p;
+    b->mimic_cap = cap;
+  }
+  mimic_rec *r = &b->mimics[b->nmimic];
+  if (push_name(b, joint, &r->joint_off) || push_name(b, master, &r->master_off))
+    return bfail(b, JK_E_NOMEM, "out of memory");
+  r->mult = multiplier;
+  r->offset = offset;
+  b->nmimic++;
   return JK_OK;
 }
 
@@ -264,23 +342,10 @@ int jk_builder_add_link(jk_builder *b, const jk_link_def *def) {
     for (int k = 0; k < 3; k++) rec.axis[k] = def->axis[k] / n;
   }
 
-  /* physical validity of the inertia */
+  /* a negative mass is wrong whatever it is welded to; the inertia is
+   * checked per body in jk_builder_finish */
   if (def->mass < 0)
     return bfail(b, JK_E_MASS, "link '%s': negative mass %g kg", ln, def->mass);
-  double ev[3];
-  sym_eig(ev, def->inertia);
-  double tr = fabs(ev[0]) + fabs(ev[1]) + fabs(ev[2]);
-  double tol = 1e-9 * tr;
-  for (int k = 0; k < 3; k++)
-    if (ev[k] < -tol)
-      return bfail(b, JK_E_INERTIA,
-                   "link '%s': inertia is not positive semi-definite (principal moments %g %g %g kg m^2)",
-                   ln, ev[0], ev[1], ev[2]);
-  for (int k = 0; k < 3; k++)
-    if (ev[k] > ev[(k + 1) % 3] + ev[(k + 2) % 3] + tol)
-      return bfail(b, JK_E_TRIANGLE,
-                   "link '%s': principal moments %g %g %g kg m^2 break the triangle inequality", ln,
-                   ev[0], ev[1], ev[2]);
 
   /* record */
   if (b->nlink == b->cap) {
@@ -330,8 +395,12 @@ static char *model_layout(arena *a, jk_model *m, size_t names_len) {
   m->body_mcom = carve(a, nb * 3 * sizeof(double));
   m->body_inertia = carve(a, nb * 6 * sizeof(double));
   m->body_jntname = carve(a, nb * sizeof(char *));
+  m->body_mimic = carve(a, nb * sizeof(int));
+  m->body_mimic_mult = carve(a, nb * sizeof(double));
+  m->body_mimic_offset = carve(a, nb * sizeof(double));
   m->dof_body = carve(a, (nv ? nv : 1) * sizeof(int));
   m->dof_parent = carve(a, (nv ? nv : 1) * sizeof(int));
+  m->dof_chain = carve(a, (nv ? nv : 1) * sizeof(int));
   m->link_body = carve(a, nl * sizeof(int));
   m->link_pos = carve(a, nl * 3 * sizeof(double));
   m->link_rot = carve(a, nl * 9 * sizeof(double));
@@ -357,6 +426,129 @@ static void plane_axes(double u[6], const double n[3]) {
   double l = sqrt(jk3_dot(u1, u1));
   for (int k = 0; k < 3; k++) u[k] = u1[k] / l;
   jk3_cross(u + 3, n, u);
+}
+
+/* "link 'a'" or "links 'a', 'b' (welded into one body)": the links of body
+ * i, for messages (truncated past len) */
+static void body_links(const jk_model *m, int i, char *buf, size_t len) {
+  int n = 0;
+  for (int l = 0; l < m->nlink; l++) n += m->link_body[l] == i;
+  size_t used = (size_t)snprintf(buf, len, n == 1 ? "link " : "links ");
+  int k = 0;
+  for (int l = 0; l < m->nlink && used < len; l++)
+    if (m->link_body[l] == i)
+      used += (size_t)snprintf(buf + used, len - used, "%s'%s'", k++ ? ", " : "", m->link_name[l]);
+  if (n > 1 && used < len) snprintf(buf + used, len - used, " (welded into one body)");
+}
+
+/* Physical validity of body i's composite (mass, h = m c, I about the body
+ * origin), after welding: refuse what breaks the mathematics, warn about
+ * the physically impossible, repair on request. */
+static int check_body(jk_builder *b, jk_model *m, int i) {
+  double mass = m->body_mass[i], *h = m->body_mcom + 3 * i, *I = m->body_inertia + 6 * i;
+  char links[512];
+  body_links(m, i, links, sizeof links);
+  if (!isfinite(mass) || !jk_vec_finite(h, 3) || !jk_vec_finite(I, 6))
+    return bfail(b, JK_E_NONFINITE, "%s: the composite mass or inertia overflows", links);
+  /* about the centre of mass: I_c = I - m S(c), S(c) = |c|^2 1 - c c^T */
+  double c[3] = {0, 0, 0}, Ic[6];
+  if (mass > 0)
+    for (int k = 0; k < 3; k++) c[k] = h[k] / mass;
+  double cc = jk3_dot(c, c);
+  const double S[6] = {cc - c[0] * c[0], cc - c[1] * c[1], cc - c[2] * c[2],
+                       -c[0] * c[1],     -c[0] * c[2],     -c[1] * c[2]};
+  for (int k = 0; k < 6; k++) Ic[k] = I[k] - mass * S[k];
+  double ev[3];
+  sym_eig(ev, Ic);
+  double tol = 1e-9 * (fabs(ev[0]) + fabs(ev[1]) + fabs(ev[2]));
+  int psd = 1, triangle = 1;
+  for (int k = 0; k < 3; k++) {
+    psd &= ev[k] >= -tol;
+    triangle &= ev[k] <= ev[(k + 1) % 3] + ev[(k + 2) % 3] + tol;
+  }
+  if (psd && triangle) return JK_OK;
+  if (b->repair_inertia) {
+    double mean = (ev[0] + ev[1] + ev[2]) / 3;
+    if (!(mean > 0)) mean = 0;
+    for (int k = 0; k < 6; k++) I[k] = (k < 3 ? mean : 0) + mass * S[k];
+    bwarn(b, "%s: principal moments of inertia %g %g %g kg m^2 about the centre of mass %s; "
+             "repaired to %g %g %g kg m^2 (repair_inertia)",
+          links, ev[0], ev[1], ev[2],
+          psd ? "break the triangle inequality" : "are not positive semi-definite", mean, mean, mean);
+    return JK_OK;
+  }
+  if (!psd)
+    return bfail(b, JK_E_INERTIA,
+                 "%s: inertia about the centre of mass is not positive semi-definite (principal "
+                 "moments %g %g %g kg m^2, tolerance %g); repair_inertia replaces it by the "
+                 "isotropic inertia of the same trace",
+                 links, ev[0], ev[1], ev[2], tol);
+  bwarn(b, "%s: principal moments of inertia %g %g %g kg m^2 about the centre of mass break the "
+           "triangle inequality (physically impossible; the dynamics stay well-defined)",
+        links, ev[0], ev[1], ev[2]);
+  return JK_OK;
+}
+
+/* the moving body of a one-dof joint named jn, or a JK_E code */
+static int mimic_body(jk_builder *b, const jk_model *m, const char *jn, const char *role) {
+  int i = jk_model_joint(m, jn);
+  if (i < 0) {
+    for (int l = 0; l < b->nlink; l++)
+      if (!strcmp(bname(b, b->links[l].jname_off), jn))
+        return bfail(b, JK_E_JOINT, "mimic: %s '%s' is a fixed joint", role, jn);
+    return bfail(b, JK_E_NAME, "mimic: %s '%s' is not a joint of the model", role, jn);
+  }
+  int t = m->body_jnttype[i];
+  if (t != JK_JOINT_REVOLUTE && t != JK_JOINT_PRISMATIC)
+    return bfail(b, JK_E_JOINT, "mimic: %s '%s' is %s, not revolute or prismatic", role, jn,
+                 type_name((jk_joint_type)t));
+  return i;
+}
+
+/* body_mimic* from the builder's records, chains composed:
+ * q_i = k_i (k_j q_m + o_j) + o_i; then the factor's sparsity */
+static int resolve_mimics(jk_builder *b, jk_model *m) {
+  for (int i = 0; i < m->nbody; i++) {
+    m->body_mimic[i] = -1;
+    m->body_mimic_mult[i] = 1;
+  }
+  for (int r = 0; r < b->nmimic; r++) {
+    const mimic_rec *rec = &b->mimics[r];
+    const char *jn = bname(b, rec->joint_off), *mn = bname(b, rec->master_off);
+    int i = mimic_body(b, m, jn, "joint"), mb = i < 0 ? i : mimic_body(b, m, mn, "master");
+    if (i < 0 || mb < 0) return i < 0 ? i : mb;
+    m->body_mimic[i] = mb;
+    m->body_mimic_mult[i] = rec->mult;
+    m->body_mimic_offset[i] = rec->offset;
+  }
+  m->nmimic = b->nmimic;
+  for (int pass = 0, changed = 1; changed; pass++) {
+    if (pass > b->nmimic)
+      return bfail(b, JK_E_JOINT, "mimic: the joints follow each other in a cycle");
+    changed = 0;
+    for (int i = 1; i < m->nbody; i++) {
+      int j = m->body_mimic[i];
+      if (j < 0 || m->body_mimic[j] < 0) continue;
+      if (m->body_mimic[j] == i)
+        return bfail(b, JK_E_JOINT, "mimic: joints '%s' and '%s' follow each other in a cycle",
+                     m->body_jntname[i], m->body_jntname[j]);
+      m->body_mimic_offset[i] += m->body_mimic_mult[i] * m->body_mimic_offset[j];
+      m->body_mimic_mult[i] *= m->body_mimic_mult[j];
+      m->body_mimic[i] = m->body_mimic[j];
+      changed = 1;
+    }
+  }
+  for (int k = 0, prev = -1; k < m->nv; k++) {
+    if (!m->nmimic) {
+      m->dof_chain[k] = m->dof_parent[k];
+    } else if (m->body_mimic[m->dof_body[k]] >= 0) {
+      m->dof_chain[k] = -1;
+    } else {
+      m->dof_chain[k] = prev;
+      prev = k;
+    }
+  }
+  return JK_OK;
 }
 
 jk_model *jk_builder_finish(jk_builder *b) {
@@ -437,8 +629,12 @@ jk_model *jk_builder_finish(jk_builder *b) {
       memcpy(m->body_rot + 9 * body, R, sizeof R);
       memcpy(m->body_pos + 3 * body, p, sizeof p);
       memcpy(m->body_axis + 3 * body, def->axis, sizeof def->axis);
+      /* a coordinate axis only if the others are exactly 0: an axis like
+       * (1.3e-8, -1.0000003, 0) normalises to y = -1 exactly, and its 1.3e-8
+       * must not be dropped */
       for (int k = 0; k < 3; k++)
-        if (fabs(def->axis[k]) == 1) m->body_axis_code[body] = def->axis[k] > 0 ? k + 1 : -(k + 1);
+        if (fabs(def->axis[k]) == 1 && def->axis[(k + 1) % 3] == 0 && def->axis[(k + 2) % 3] == 0)
+          m->body_axis_code[body] = def->axis[k] > 0 ? k + 1 : -(k + 1);
       if (def->joint_type == JK_JOINT_PLANAR) plane_axes(m->body_plane + 6 * body, def->axis);
       m->body_jntname[body] = pool + r->jname_off;
       /* the nearest ancestor coordinate for the sparse factorisation */
@@ -474,6 +670,17 @@ jk_model *jk_builder_finish(jk_builder *b) {
     m->body_mass[body] += mm;
     for (int k = 0; k < 3; k++) m->body_mcom[3 * body + k] += hb[k];
     for (int k = 0; k < 6; k++) m->body_inertia[6 * body + k] += Ib[k];
+  }
+
+  /* per body after welding; body 0 is the world: nothing of it moves */
+  b->warnings_len = 0;
+  if (b->warnings) b->warnings[0] = 0;
+  int rc = JK_OK;
+  for (int i = 1; i < m->nbody && rc == JK_OK; i++) rc = check_body(b, m, i);
+  if (rc == JK_OK) rc = resolve_mimics(b, m);
+  if (rc != JK_OK) {
+    free(m);
+    return NULL;
   }
   b->error[0] = 0;
   return m;
