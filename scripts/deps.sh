@@ -5,7 +5,9 @@
 set -euo pipefail
 packages=(
   build-essential cmake catkin python3-catkin-pkg rosbash
-  liburdf-dev liburdfdom-dev libkdl-parser-dev liborocos-kdl-dev
+  liburdf-dev liburdfdom-dev libtinyxml2-dev libkdl-parser-dev liborocos-kdl-dev
+  # a German locale (decimal comma) for the locale tests
+  locales
   libgtest-dev python3-numpy python3-matplotlib
   # the node: roscpp, messages (C++ and Python, for the rostests), tf2,
   # diagnostics; robot_state_publisher for launch/kinetics.launch
@@ -29,4 +31,11 @@ if ((${#missing[@]})); then
   [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
   "${sudo_cmd[@]}" apt-get update -q
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+# de_DE.UTF-8 (decimal comma): the tests check that no number is read
+# through the process locale
+if ! locale -a 2>/dev/null | grep -qi '^de_DE\.utf-\?8$'; then
+  sudo_cmd=()
+  [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
+  "${sudo_cmd[@]}" localedef -i de_DE -f UTF-8 de_DE.UTF-8
 fi

@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <memory>
@@ -431,6 +432,121 @@ TEST_P(BundledModel, MatchesKdl) {
 INSTANTIATE_TEST_SUITE_P(Kdl, BundledModel,
                          ::testing::Values("two_link", "leg3", "arm7", "lower_limb",
                                            "humanoid30"));
+
+// Models of the shapes real robot descriptions have (test/urdf/: mimic
+// joints, dummy root inertia, welded sensor links); KDL ignores <mimic> and
+// sees every joint, as our tree algorithms do.
+class CategoryModel : public ::testing::TestWithParam<const char *> {};
+
+TEST_P(CategoryModel, MatchesKdl) {
+  std::string path = std::string(JK_SOURCE_DIR) + "/test/urdf/" + GetParam() + ".urdf";
+  std::ifstream in(path);
+  ASSERT_TRUE(in) << path;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  Case c;
+  build_case(ss.str(), path, c);
+  if (HasFatalFailure()) return;
+  Random r(78);
+  for (int i = 0; i < 10; i++) {
+    check_tree(c, r);
+    if (c.kdl->is_chain()) check_chain(c, r, i % 2);
+  }
+}
+INSTANTIATE_TEST_SUITE_P(Kdl, CategoryModel, ::testing::Values("gripper_mimic"));
+
+// Real robot descriptions, when JK_URDF_DIRS names folders of them
+// (colon-separated; scripts/check_real_urdfs.sh): each loads or is refused
+// with a message, and each that loads and that KDL can represent (no
+// floating or planar joint) agrees with KDL at 5 random states. Skipped
+// without the variable: those files are other people's and not bundled.
+TEST(RealRobots, LoadOrAreRefusedAndMatchKdl) {
+  const char *dirs = std::getenv("JK_URDF_DIRS");
+  if (!dirs || !*dirs) GTEST_SKIP() << "JK_URDF_DIRS not set";
+  std::vector<std::string> files;
+  std::stringstream list(dirs);
+  for (std::string dir; std::getline(list, dir, ':');) {
+    const std::string cmd = "ls -1 '" + dir + "'/*.urdf 2>/dev/null";
+    FILE *ls = popen(cmd.c_str(), "r");
+    ASSERT_NE(ls, nullptr);
+    char line[4096];
+    while (std::fgets(line, sizeof line, ls)) {
+      std::string f(line);
+      f.erase(f.find_last_not_of("\n") + 1);
+      files.push_back(f);
+    }
+    pclose(ls);
+  }
+  ASSERT_FALSE(files.empty()) << "no .urdf in " << dirs;
+  int loaded = 0, refused = 0, compared = 0, mimic = 0;
+  for (const std::string &f : files) {
+    std::ifstream in(f);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string xml = ss.str();
+    jk::ModelPtr m;
+    jk::UrdfOptions opts;
+    opts.warn = [](const std::string &) {};
+    try {
+      m = jk::model_from_urdf_string(xml, opts);
+    } catch (const jk::UrdfError &e) {
+      refused++;
+      std::printf("refused  %s: %s\n", f.c_str(), e.what());
+      continue;
+    }
+    loaded++;
+    mimic += m->nmimic > 0;
+    bool multi = false;
+    for (int b = 1; b < m->nbody; b++) multi |= m->body_nv[b] != 1;
+    if (multi) {
+      std::printf("loaded   %s: nv %d (floating/planar joint: KDL cannot represent it)\n", f.c_str(), m->nv);
+      continue;
+    }
+    Case c;
+    c.urdf = xml;
+    c.label = f;
+    c.model = std::move(m);
+    for (int l = 0; l < c.model->nlink; l++) c.links.push_back(c.model->link_name[l]);
+    c.data.reset(jk_data_create(c.model.get()));
+    c.kdl.reset(new jk::KdlModel(c.model.get(), jk::kdl_tree_from_urdf_string(c.urdf)));
+    Random r(79);
+    for (int i = 0; i < 5; i++) check_tree(c, r);
+    compared++;
+    std::printf("compared %s: nv %d, %d mimic\n", f.c_str(), c.model->nv, c.model->nmimic);
+  }
+  std::printf("real robots: %zu files, %d loaded (%d with mimic joints), %d refused, %d compared with KDL\n",
+              files.size(), loaded, mimic, refused, compared);
+}
+
+// Axes a rounding away from a coordinate axis (an iCub hand has
+// (-1.3e-8, -1.0000003, 0)): normalised, one component is exactly -1 while
+// another is 1.3e-8. The core once took such an axis for -y and dropped the
+// 1.3e-8, which moved efforts by ~3e-8 relative with rotational inertias
+// large against m r^2; KDL keeps it.
+TEST(KdlConvention, AxisJustOffACoordinateAxis) {
+  std::string body;
+  const char *axes[] = {"-1.2968763121522752e-08 -1.0000002970337007 0.0",
+                        "1.0000003237804127 -2.554693537237517e-07 6.571824259405435e-08",
+                        "0 1e-9 1"};
+  for (int i = 0; i < 3; i++) {
+    const std::string l = "l" + std::to_string(i + 1), p = "l" + std::to_string(i);
+    body += "<link name=\"" + l + "\"><inertial><origin xyz=\"0.012 0.006 -0.002\"/><mass value=\"0.01\"/>"
+            "<inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>"
+            "<joint name=\"j" + std::to_string(i + 1) + "\" type=\"continuous\"><parent link=\"" + p +
+            "\"/><child link=\"" + l + "\"/><origin xyz=\"0.02 0.01 0\" rpy=\"0.3 0.1 0\"/><axis xyz=\"" +
+            axes[i] + "\"/></joint>";
+  }
+  const std::string urdf = "<robot name=\"axes\"><link name=\"l0\"/>" + body + "</robot>";
+  Case c;
+  build_case(urdf, urdf, c);
+  if (HasFatalFailure()) return;
+  for (int b = 1; b < c.model->nbody; b++) EXPECT_EQ(c.model->body_axis_code[b], 0) << b;
+  Random r(80);
+  for (int i = 0; i < 5; i++) {
+    check_tree(c, r);
+    check_chain(c, r, i % 2);
+  }
+}
 
 // The f_ext sign the whole comparison rests on, against a hand computation:
 // one link on a z revolute joint at rest, no gravity, a force F along +y

@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <clocale>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -267,25 +269,148 @@ TEST(UrdfModel, LinkWithoutInertialIsMassless) {
 
 // ---------------------------------------------------------------- errors
 
-TEST(UrdfModel, RejectsMimicJoint) {
+// <mimic>: the follower keeps its coordinate and follows its master with
+// urdfdom's multiplier and offset (defaults 1 and 0).
+TEST(UrdfModel, MimicJointFollowsItsMaster) {
   const std::string xml = robot(
-      link("base") + link("a", kRodInertial) + link("b", kRodInertial) +
+      link("base") + link("a", kRodInertial) + link("b", kRodInertial) + link("c", kRodInertial) +
       joint("master", "continuous", "base", "a", "<axis xyz=\"0 0 1\"/>") +
       joint("follower", "continuous", "a", "b",
-            "<axis xyz=\"0 0 1\"/><mimic joint=\"master\" multiplier=\"2\"/>"));
-  expect_error([&] { jk::model_from_urdf_string(xml); },
-               {"follower", "mimic", "master", "generalized coordinates"});
+            "<axis xyz=\"0 0 1\"/><mimic joint=\"master\" multiplier=\"2\" offset=\"0.5\"/>") +
+      joint("plain", "prismatic", "base", "c",
+            "<axis xyz=\"1 0 0\"/><limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"1\"/>"
+            "<mimic joint=\"master\"/>"));
+  const jk::ModelPtr m = jk::model_from_urdf_string(xml);
+  EXPECT_EQ(m->nv, 3);
+  EXPECT_EQ(m->nmimic, 2);
+  const int master = jk_model_joint(m.get(), "master"), follower = jk_model_joint(m.get(), "follower"),
+            plain = jk_model_joint(m.get(), "plain");
+  EXPECT_EQ(m->body_mimic[master], -1);
+  EXPECT_EQ(m->body_mimic[follower], master);
+  EXPECT_EQ(m->body_mimic_mult[follower], 2.0);
+  EXPECT_EQ(m->body_mimic_offset[follower], 0.5);
+  EXPECT_EQ(m->body_mimic[plain], master);
+  EXPECT_EQ(m->body_mimic_mult[plain], 1.0);
+  EXPECT_EQ(m->body_mimic_offset[plain], 0.0);
+  // a master that is no moving joint
+  expect_error([] {
+    jk::model_from_urdf_string(robot(link("base") + link("a", kRodInertial) +
+                                     joint("j", "continuous", "base", "a",
+                                           "<axis xyz=\"0 0 1\"/><mimic joint=\"ghost\"/>")));
+  }, {"'ghost'", "not a joint"});
+}
+
+// Every number urdfdom reads for links and joints, spoiled in every way a
+// file can: the error names the link or joint, the element and attribute,
+// and the value. Each must be refused, including the <inertial> values that
+// urdfdom itself reports and then replaces by 0.
+TEST(UrdfModel, EveryBadNumberIsRefusedAndNamed) {
+  struct Site {
+    const char *key;  // placeholder in the template
+    const char *owner, *element_attr;
+  };
+  const Site sites[] = {
+      {"IOX", "link 'arm'", "<origin xyz="},       {"IOR", "link 'arm'", "<origin rpy="},
+      {"MASS", "link 'arm'", "<mass value="},      {"IXX", "link 'arm'", "<inertia ixx="},
+      {"IZZ", "link 'arm'", "<inertia izz="},      {"IYZ", "link 'arm'", "<inertia iyz="},
+      {"JOX", "joint 'j1'", "<origin xyz="},       {"JOR", "joint 'j1'", "<origin rpy="},
+      {"AX", "joint 'j1'", "<axis xyz="},          {"LL", "joint 'j1'", "<limit lower="},
+      {"LU", "joint 'j1'", "<limit upper="},       {"EF", "joint 'j1'", "<limit effort="},
+      {"VEL", "joint 'j1'", "<limit velocity="},   {"DAMP", "joint 'j1'", "<dynamics damping="},
+      {"FRIC", "joint 'j1'", "<dynamics friction="}, {"MULT", "joint 'j2'", "<mimic multiplier="},
+      {"MOFF", "joint 'j2'", "<mimic offset="},    {"KV", "joint 'j1'", "<safety_controller k_velocity="},
+      {"CAL", "joint 'j1'", "<calibration rising="}};
+  const char *bad[] = {"nan", "NaN", "inf", "-inf", "1e999", "0x10", "0,5", "1.5.2", "abc"};
+  const std::string tmpl =
+      "<robot name='t'><link name='base'/><link name='arm'><inertial><origin xyz='IOX 0 0' "
+      "rpy='IOR 0 0'/><mass value='MASS'/><inertia ixx='IXX' iyy='0.2' izz='IZZ' ixy='0' ixz='0' "
+      "iyz='IYZ'/></inertial></link><link name='hand'/>"
+      "<joint name='j1' type='revolute'><parent link='base'/><child link='arm'/><origin xyz='JOX 0 0' "
+      "rpy='JOR 0 0'/><axis xyz='AX 0 1'/><limit lower='LL' upper='LU' effort='EF' velocity='VEL'/>"
+      "<dynamics damping='DAMP' friction='FRIC'/><safety_controller k_velocity='KV' "
+      "soft_lower_limit='0' soft_upper_limit='0' k_position='0'/><calibration rising='CAL'/></joint>"
+      "<joint name='j2' type='revolute'><parent link='arm'/><child link='hand'/><axis xyz='0 0 1'/>"
+      "<limit effort='1' velocity='1'/><mimic joint='j1' multiplier='MULT' offset='MOFF'/></joint>"
+      "</robot>";
+  const auto fill = [&](const std::string &key, const std::string &value) {
+    std::string x = tmpl;
+    for (const Site &s : sites) {
+      const std::string v = key == s.key ? value : "0.1";
+      for (size_t p; (p = x.find(s.key)) != std::string::npos;) x.replace(p, std::strlen(s.key), v);
+    }
+    return x;
+  };
+  EXPECT_NO_THROW(jk::model_from_urdf_string(fill("", "")));  // the template itself is good
+  for (const Site &s : sites) {
+    for (const char *b : bad) {
+      SCOPED_TRACE(std::string(s.key) + " = '" + b + "'");
+      expect_error([&] { jk::model_from_urdf_string(fill(s.key, b)); },
+                   {"URDF", s.owner, s.element_attr, std::string("'") + b + "'"});
+    }
+    // empty: too few numbers (a vector) or no number at all
+    SCOPED_TRACE(std::string(s.key) + " empty");
+    expect_error([&] { jk::model_from_urdf_string(fill(s.key, "")); }, {"URDF", s.owner, s.element_attr});
+  }
+}
+
+// A host program that set a decimal-comma locale (LC_NUMERIC de_DE) changes
+// nothing: "0.5" is still read as 0.5, and "2,5" is still refused.
+TEST(UrdfModel, NumbersIgnoreTheProcessLocale) {
+  const jk::ModelPtr before = jk::model_from_urdf_file(urdf_path("leg3.urdf"));
+  const char *old = std::setlocale(LC_ALL, nullptr);
+  const std::string saved = old ? old : "C";
+  ASSERT_NE(std::setlocale(LC_ALL, "de_DE.UTF-8"), nullptr)
+      << "locale de_DE.UTF-8 missing (scripts/deps.sh generates it)";
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%.1f", 0.5);
+  EXPECT_STREQ(buf, "0,5");  // the locale is really in effect
+  const jk::ModelPtr after = jk::model_from_urdf_file(urdf_path("leg3.urdf"));
+  std::string xml = one_joint(kRodInertial);
+  xml.replace(xml.find("value=\"2\""), 9, "value=\"2,5\"");
+  expect_error([&] { jk::model_from_urdf_string(xml); }, {"link 'arm'", "<mass value=", "'2,5'"});
+  std::setlocale(LC_ALL, saved.c_str());
+  ASSERT_EQ(before->nbody, after->nbody);
+  for (int i = 0; i < before->nbody; i++) {
+    EXPECT_EQ(before->body_mass[i], after->body_mass[i]);
+    for (int k = 0; k < 6; k++) EXPECT_EQ(before->body_inertia[6 * i + k], after->body_inertia[6 * i + k]);
+    for (int k = 0; k < 3; k++) EXPECT_EQ(before->body_pos[3 * i + k], after->body_pos[3 * i + k]);
+  }
 }
 
 TEST(UrdfModel, BuilderErrorsNameLinkAndJoint) {
   expect_error([] { jk::model_from_urdf_string(one_joint(inertial(-1, "0 0 0", "0 0 0", {1, 1, 1, 0, 0, 0}))); },
                {"joint 'j1'", "link 'arm'", "negative mass"});
   expect_error([] { jk::model_from_urdf_string(one_joint(inertial(1, "0 0 0", "0 0 0", {-1, 1, 1, 0, 0, 0}))); },
-               {"link 'arm'", "positive semi-definite"});
-  expect_error([] { jk::model_from_urdf_string(one_joint(inertial(1, "0 0 0", "0 0 0", {1, 1, 5, 0, 0, 0}))); },
-               {"link 'arm'", "triangle inequality"});
+               {"link 'arm'", "positive semi-definite", "repair_inertia"});
   expect_error([] { jk::model_from_urdf_string(one_joint(kRodInertial, "revolute", "<axis xyz=\"0 0 0\"/>")); },
                {"joint 'j1'", "axis"});
+}
+
+// Physically impossible but well-defined (triangle inequality): a warning
+// through UrdfOptions::warn naming the URDF and the link, and the model; the
+// repair option says what it changed.
+TEST(UrdfModel, ImpossibleInertiaWarnsOrIsRepaired) {
+  const std::string xml = one_joint(inertial(1, "0 0 0", "0 0 0", {1, 1, 5, 0, 0, 0}));
+  std::vector<std::string> warnings;
+  jk::UrdfOptions opts;
+  opts.warn = [&](const std::string &w) { warnings.push_back(w); };
+  jk::ModelPtr m = jk::model_from_urdf_string(xml, opts);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("URDF 't'"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("link 'arm'"), std::string::npos) << warnings[0];
+  EXPECT_NE(warnings[0].find("triangle inequality"), std::string::npos) << warnings[0];
+  EXPECT_EQ(m->body_inertia[6 + 2], 5.0);  // kept as given
+  warnings.clear();
+  opts.repair_inertia = true;
+  m = jk::model_from_urdf_string(xml, opts);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("repaired to 2.33333 2.33333 2.33333"), std::string::npos) << warnings[0];
+  EXPECT_NEAR(m->body_inertia[6 + 2], 7.0 / 3, kTol);
+  // a not positive semi-definite one is repaired too instead of refused
+  warnings.clear();
+  m = jk::model_from_urdf_string(one_joint(inertial(1, "0 0 0", "0 0 0", {-1, 1, 1, 0, 0, 0})), opts);
+  ASSERT_EQ(warnings.size(), 1u);
+  EXPECT_NE(warnings[0].find("not positive semi-definite"), std::string::npos) << warnings[0];
 }
 
 TEST(UrdfModel, ParseErrorsCarryUrdfdomMessage) {

@@ -16,15 +16,19 @@
 // - fixed joints weld their child link into the parent body (done by the
 //   core builder; the link stays available as a frame).
 //
-// Mimic joints are rejected: folding a mimic joint into its master would make
-// the generalized coordinates differ from the URDF's joints (one coordinate
-// driving two axes), so efforts, powers and JointState messages would no
-// longer be per URDF joint. Remove the <mimic> tag to treat the joint as
-// independent.
+// - <mimic joint multiplier offset> -> jk_builder_set_mimic: the joint
+//   follows its master; every joint keeps its coordinate in the model, and
+//   the independent ones are the generalized coordinates (include/jk/model.h,
+//   body_mimic);
+// - the inertia is checked per body after welding, never for the fixed
+//   world body (include/jk/model.h, jk_builder_finish);
+// - every error urdfdom reports fails the parse, also where urdfdom itself
+//   would return a model with the value zeroed (a bad <inertial> number).
 #ifndef JOINT_KINETICS_URDF_MODEL_H
 #define JOINT_KINETICS_URDF_MODEL_H
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -49,6 +53,13 @@ struct UrdfOptions {
   std::string base_joint = "fixed";
   // Plane normal of a planar base, in the world frame (any length > 0).
   std::array<double, 3> planar_normal{{0.0, 0.0, 1.0}};
+  // Replace an impossible body inertia (not positive semi-definite, or
+  // breaking the triangle inequality) by the isotropic one of the same trace,
+  // with a warning saying what changed (jk_builder_set_repair_inertia).
+  bool repair_inertia = false;
+  // Receives each warning (physically impossible inertia, repairs), naming
+  // the URDF and the links. Empty: written to stderr.
+  std::function<void(const std::string &)> warn;
 };
 
 struct ModelDeleter {

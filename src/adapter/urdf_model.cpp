@@ -2,13 +2,17 @@
 // include/joint_kinetics/urdf_model.h for the mapping.
 #include "joint_kinetics/urdf_model.h"
 
+#include <charconv>
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <iostream>
 #include <set>
 #include <sstream>
 #include <utility>
 
 #include <console_bridge/console.h>
+#include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
 
 namespace jk {
@@ -101,12 +105,6 @@ std::string joint_where(const urdf::Joint &j) {
 // Definition of a non-root link from the joint that attaches it.
 jk_link_def child_def(const urdf::Joint &j, const urdf::Link &link, int parent,
                       const std::string &where) {
-  if (j.mimic)
-    throw UrdfError(where + ": mimic joints are not supported (following " +
-                    quoted(j.mimic->joint_name) +
-                    "): folding a mimic into its master would change the "
-                    "generalized coordinates; remove <mimic> to treat the "
-                    "joint as independent");
   jk_link_def def = jk_default_link_def();
   def.name = link.name.c_str();
   def.parent = parent;
@@ -149,34 +147,161 @@ class ParseErrors : public console_bridge::OutputHandler {
 
   void log(const std::string &text, console_bridge::LogLevel level,
            const char *filename, int line) override {
-    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) {
-      if (!text_.empty()) text_ += "; ";
-      text_ += text;
-    } else if (previous_) {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR)
+      messages_.push_back(text);
+    else if (previous_)
       previous_->log(text, level, filename, line);
-    }
   }
-  const std::string &text() const { return text_; }
+  const std::vector<std::string> &messages() const { return messages_; }
 
  private:
   console_bridge::OutputHandler *previous_;
-  std::string text_;
+  std::vector<std::string> messages_;
 };
 
-// Parse or throw; `where` prefixes the message (file name or "URDF").
-urdf::ModelInterfaceSharedPtr parse(const std::string &xml,
-                                    const std::string &where) {
-  ParseErrors errors;
+bool starts_with(const std::string &s, const char *prefix) {
+  return s.compare(0, std::strlen(prefix), prefix) == 0;
+}
+
+// urdfdom 3.0.1 ignores what its link and top-level material parsers return:
+// it logs an error and goes on. A bad <inertial> leaves the link's inertial
+// zeroed, which changes the dynamics: an error. A bad <visual> or <collision>
+// (each logged as its details, then "Could not parse visual element for
+// Link [x]") or top-level <material> only loses geometry or colour, which no
+// computation here uses: a warning. Splits urdfdom's errors so.
+void split_parse_errors(const std::vector<std::string> &messages, std::string *errors,
+                        std::vector<std::string> *warnings) {
+  std::string pending;
+  const auto append = [](std::string *to, const std::string &what) {
+    if (!to->empty()) *to += "; ";
+    *to += what;
+  };
+  bool pending_material_only = true;
+  for (const std::string &m : messages) {
+    append(&pending, m);
+    pending_material_only &= starts_with(m, "Material") || starts_with(m, "Visual material");
+    if (starts_with(m, "Could not parse visual element") ||
+        starts_with(m, "Could not parse collision element")) {
+      warnings->push_back(pending + " (ignored: geometry does not enter the dynamics)");
+      pending.clear();
+      pending_material_only = true;
+    } else if (starts_with(m, "Could not parse")) {
+      append(errors, pending);
+      pending.clear();
+      pending_material_only = true;
+    }
+  }
+  if (pending.empty()) return;
+  if (pending_material_only)
+    warnings->push_back(pending + " (ignored: materials do not enter the dynamics)");
+  else
+    append(errors, pending);
+}
+
+// Every number of the elements that carry dynamics or joint data, checked
+// before urdfdom sees the XML, so that a bad one is named exactly: its link
+// or joint, element and attribute. std::from_chars reads the C locale's
+// format whatever the process locale (a host that set LC_NUMERIC to a decimal
+// comma changes nothing), and the whole token must be a finite number.
+struct NumericAttrs {
+  const char *element;
+  std::vector<const char *> attrs;
+  int components;  // numbers per attribute: 3 for xyz / rpy, else 1
+};
+
+void check_number_attrs(const tinyxml2::XMLElement &owner, const std::string &owner_where,
+                        const char *element, const NumericAttrs &spec) {
+  for (const tinyxml2::XMLElement *e = owner.FirstChildElement(element); e;
+       e = e->NextSiblingElement(element))
+    for (const char *attr : spec.attrs) {
+      const char *value = e->Attribute(attr);
+      if (!value) continue;
+      const std::string where = owner_where + ": <" + element + " " + attr + "=\"" + value + "\">";
+      std::vector<std::string> tokens;
+      std::istringstream in{std::string(value)};
+      for (std::string t; in >> t;) tokens.push_back(t);
+      if (static_cast<int>(tokens.size()) != spec.components)
+        throw UrdfError(where + ": " + std::to_string(tokens.size()) + " numbers, not " +
+                        std::to_string(spec.components));
+      for (const std::string &t : tokens) {
+        // from_chars takes no '+' sign, which XML Schema's double allows
+        const char *first = t.data() + (t.size() > 1 && t[0] == '+' && t[1] != '-' ? 1 : 0);
+        double x = 0.0;
+        const auto [end, ec] = std::from_chars(first, t.data() + t.size(), x);
+        if (ec == std::errc::result_out_of_range)
+          throw UrdfError(where + ": '" + t + "' overflows a double");
+        if (ec != std::errc() || end != t.data() + t.size())
+          throw UrdfError(where + ": '" + t + "' is not a number");
+        if (!std::isfinite(x)) throw UrdfError(where + ": '" + t + "' is not finite");
+      }
+    }
+}
+
+void check_numbers(const std::string &xml) {
+  tinyxml2::XMLDocument doc;
+  if (doc.Parse(xml.c_str(), xml.size()) != tinyxml2::XML_SUCCESS) return;  // urdfdom says why
+  const tinyxml2::XMLElement *robot = doc.FirstChildElement("robot");
+  if (!robot) return;
+  const NumericAttrs origin{"origin", {"xyz", "rpy"}, 3};
+  for (const tinyxml2::XMLElement *l = robot->FirstChildElement("link"); l;
+       l = l->NextSiblingElement("link")) {
+    const std::string where = "link " + quoted(l->Attribute("name") ? l->Attribute("name") : "");
+    for (const tinyxml2::XMLElement *in = l->FirstChildElement("inertial"); in;
+         in = in->NextSiblingElement("inertial")) {
+      const std::string w = where + ": <inertial>";
+      check_number_attrs(*in, w, "origin", origin);
+      check_number_attrs(*in, w, "mass", {"mass", {"value"}, 1});
+      check_number_attrs(*in, w, "inertia",
+                         {"inertia", {"ixx", "ixy", "ixz", "iyy", "iyz", "izz"}, 1});
+    }
+  }
+  const NumericAttrs joint_elements[] = {
+      origin,
+      {"axis", {"xyz"}, 3},
+      {"limit", {"lower", "upper", "effort", "velocity"}, 1},
+      {"dynamics", {"damping", "friction"}, 1},
+      {"mimic", {"multiplier", "offset"}, 1},
+      {"safety_controller", {"soft_lower_limit", "soft_upper_limit", "k_position", "k_velocity"}, 1},
+      {"calibration", {"rising", "falling"}, 1}};
+  for (const tinyxml2::XMLElement *j = robot->FirstChildElement("joint"); j;
+       j = j->NextSiblingElement("joint")) {
+    const std::string where = "joint " + quoted(j->Attribute("name") ? j->Attribute("name") : "");
+    for (const NumericAttrs &spec : joint_elements) check_number_attrs(*j, where, spec.element, spec);
+  }
+}
+
+// Warnings go to opts.warn, else stderr.
+void warn(const UrdfOptions &opts, const std::string &line) {
+  if (opts.warn)
+    opts.warn(line);
+  else
+    std::cerr << "joint_kinetics: warning: " << line << "\n";
+}
+
+// Parse or throw; `where` prefixes the message (file name or "URDF"). Every
+// error urdfdom reports fails the parse (split_parse_errors), also where
+// urdfdom itself returns a model.
+urdf::ModelInterfaceSharedPtr parse(const std::string &xml, const std::string &where,
+                                    const UrdfOptions &opts) {
+  try {
+    check_numbers(xml);
+  } catch (const UrdfError &e) {
+    throw UrdfError(where + ": " + e.what());
+  }
+  ParseErrors log;
   urdf::ModelInterfaceSharedPtr model;
   try {
     model = urdf::parseURDF(xml);
   } catch (const std::exception &e) {
     throw UrdfError(where + ": " + e.what());
   }
-  if (!model)
-    throw UrdfError(where + ": " +
-                    (errors.text().empty() ? "urdfdom could not parse the URDF"
-                                           : errors.text()));
+  std::string errors;
+  std::vector<std::string> warnings;
+  split_parse_errors(log.messages(), &errors, &warnings);
+  if (!model && errors.empty())
+    errors = warnings.empty() ? "urdfdom could not parse the URDF" : warnings.front();
+  if (!model || !errors.empty()) throw UrdfError(where + ": " + errors);
+  for (const std::string &w : warnings) warn(opts, where + ": " + w);
   return model;
 }
 
@@ -226,13 +351,30 @@ ModelPtr model_from_urdf(const urdf::ModelInterface &urdf,
     push_children(*p.link, add_link(b.get(), child_def(*p.joint, *p.link, p.parent, where), where));
   }
 
+  for (const auto &[name, joint] : urdf.joints_) {
+    if (!joint->mimic) continue;
+    if (joint->type == urdf::Joint::FIXED) {  // nothing to follow with
+      warn(opts, "URDF " + quoted(urdf.getName()) + ": " + joint_where(*joint) +
+                     ": <mimic> on a fixed joint ignored");
+      continue;
+    }
+    if (jk_builder_set_mimic(b.get(), name.c_str(), joint->mimic->joint_name.c_str(),
+                             joint->mimic->multiplier, joint->mimic->offset) != JK_OK)
+      throw UrdfError(joint_where(*joint) + ": " + jk_builder_error(b.get()));
+  }
+  jk_builder_set_repair_inertia(b.get(), opts.repair_inertia);
+
   jk_model *m = jk_builder_finish(b.get());
   if (!m) throw UrdfError("URDF " + quoted(urdf.getName()) + ": " + jk_builder_error(b.get()));
-  return ModelPtr(m);
+  ModelPtr model(m);
+  std::istringstream warnings(jk_builder_warnings(b.get()));
+  for (std::string line; std::getline(warnings, line);)
+    warn(opts, "URDF " + quoted(urdf.getName()) + ": " + line);
+  return model;
 }
 
 ModelPtr model_from_urdf_string(const std::string &xml, const UrdfOptions &opts) {
-  return model_from_urdf(*parse(xml, "URDF"), opts);
+  return model_from_urdf(*parse(xml, "URDF", opts), opts);
 }
 
 ModelPtr model_from_urdf_file(const std::string &path, const UrdfOptions &opts) {
@@ -241,7 +383,7 @@ ModelPtr model_from_urdf_file(const std::string &path, const UrdfOptions &opts) 
   std::ostringstream xml;
   xml << in.rdbuf();
   if (in.bad()) throw UrdfError(path + ": read error");
-  const urdf::ModelInterfaceSharedPtr urdf = parse(xml.str(), path);
+  const urdf::ModelInterfaceSharedPtr urdf = parse(xml.str(), path, opts);
   try {
     return model_from_urdf(*urdf, opts);
   } catch (const UrdfError &e) {
