@@ -99,3 +99,10 @@ publish_induced: false
 # kinetics_markers arrow length per unit joint effort: m per N*m (revolute)
 # or per N (prismatic).
 marker_scale: 0.01
+
+# URDF <mimic> joints follow their masters (q = multiplier * q_master +
+# offset) and need not be in joint_states; a position given for one must lie
+# within this of that value (rad or m), else the message is rejected
+# ("mimic mismatch"). Drivers publish followers computed from the master and
+# rounded.
+mimic_tolerance: 0.0001

@@ -3,7 +3,8 @@
 // fed independently built external forces, every bad input, stale-wrench
 // policies, wrench interpolation, the wrench wait on both clocks (a fake
 // steady clock), clock jumps, the rate estimate, jitter and timing breaks,
-// unusable velocities, the filter delay, and (built with JK_COUNT_ALLOC) no
+// unusable velocities, the filter delay, mimic joints, a wrench on a link
+// welded to the world, and (built with JK_COUNT_ALLOC) no
 // heap allocation per joint state.
 #include <gtest/gtest.h>
 
@@ -1013,6 +1014,207 @@ TEST(Pipeline, LowPassDelaysWrenchesLikePositions) {
   double off = 0.0;
   for (int k = 0; k < 7; k++) off = std::max(off, std::abs(p.efforts().effort[k] - tau[k]));
   EXPECT_GT(off, 1e-3) << "the test must tell a filtered wrench from an unfiltered one";
+}
+
+// ---------------------------------------------------------------- mimic
+
+// test/urdf/gripper_mimic.urdf: shoulder, elbow, wrist and left_finger_joint
+// are independent; right_finger_joint = left, knuckle_joint = 12.5 left + 0.1,
+// tip_joint = 0.8 knuckle - 0.05 = 10 left + 0.03 (by hand from the file).
+const std::vector<std::string> kGripperIndependent = {"shoulder", "elbow", "wrist", "left_finger_joint"};
+struct Follower {
+  const char *joint, *master;
+  double mult, offset;
+};
+const Follower kGripperFollowers[] = {{"right_finger_joint", "left_finger_joint", 1.0, 0.0},
+                                      {"knuckle_joint", "left_finger_joint", 12.5, 0.1},
+                                      {"tip_joint", "left_finger_joint", 10.0, 0.03}};
+
+jk::ModelPtr gripper() {
+  jk::UrdfOptions opts;
+  opts.warn = [](const std::string &) {};  // its lost visual and fixed-joint mimic
+  return jk::model_from_urdf_file(std::string(JK_SOURCE_DIR) + "/test/urdf/gripper_mimic.urdf", opts);
+}
+
+// The pipeline gets the independent joints (and, if `with_followers`, the
+// followers' positions, + `follower_error` on the tip) on a quadratic motion;
+// the oracle is the core's tree RNEA at the full state made by hand, folded
+// by hand (virtual work: master += multiplier * follower).
+TEST(Pipeline, MimicJointsFollowTheirMastersAndFoldTheirEfforts) {
+  for (bool with_followers : {false, true}) {
+    SCOPED_TRACE(with_followers ? "followers given" : "followers absent");
+    CountingSink sink;
+    jk::PipelineConfig cfg;
+    cfg.sample_rate_hz = 100.0;
+    cfg.publish_induced = true;
+    cfg.wrenches = {{"tip_wrench", "tip"}};
+    jk::KineticsPipeline p(gripper(), cfg, &sink);
+    const jk_model &m = p.model();
+    const std::vector<std::string> &names = p.joint_names();
+    ASSERT_EQ(names.size(), 7u);
+    auto index = [&](const std::string &j) {
+      return static_cast<int>(std::find(names.begin(), names.end(), j) - names.begin());
+    };
+    const double q0[4] = {0.3, -0.8, 0.4, 0.01}, a[4] = {0.5, -0.7, 1.1, 0.02}, b[4] = {-1.0, 0.8, 2.0, -0.05};
+    const double tip_wrench[6] = {0.01, -0.02, 0.005, 0.5, -1.0, 2.0};
+    std::vector<double> q(7), qd(7), qdd(7);
+    auto motion = [&](double s) {  // full state in output (model) order
+      for (int k = 0; k < 4; k++) {
+        const int i = index(kGripperIndependent[k]);
+        q[i] = q0[k] + a[k] * s + b[k] * s * s;
+        qd[i] = a[k] + 2 * b[k] * s;
+        qdd[i] = 2 * b[k];
+      }
+      for (const Follower &f : kGripperFollowers) {
+        const int i = index(f.joint), j = index(f.master);
+        q[i] = f.mult * q[j] + f.offset;
+        qd[i] = f.mult * qd[j];
+        qdd[i] = f.mult * qdd[j];
+      }
+    };
+    const int n = 6;
+    for (int s = 0; s < n; s++) {
+      const double t = 50.0 + 0.01 * s;
+      motion(0.01 * s);
+      sensor_msgs::JointState js;
+      js.header.stamp = ros::Time(t);
+      for (const std::string &j : kGripperIndependent) {
+        js.name.push_back(j);
+        js.position.push_back(q[index(j)]);
+      }
+      if (with_followers)
+        for (const Follower &f : kGripperFollowers) {
+          js.name.push_back(f.joint);
+          js.position.push_back(q[index(f.joint)]);
+        }
+      ASSERT_EQ(p.on_wrench(0, wrench(t, "tip", tip_wrench), ros::Time(t), nullptr, nullptr), Reason::kNone);
+      ASSERT_EQ(p.on_joint_state(js, ros::Time(t)), Reason::kNone) << p.message();
+    }
+    ASSERT_EQ(sink.n, n);
+
+    // the oracle, in model coordinates (1-dof joints only: q and v indices agree)
+    jk_data *d = jk_data_create(&m);
+    std::vector<double> qm(m.nq), qdm(m.nv), qddm(m.nv), fext(6 * m.nbody, 0.0), tau(m.nv);
+    for (int k = 0; k < 7; k++) {
+      const int b = jk_model_joint(&m, names[k].c_str());
+      qm[m.body_qadr[b]] = q[k];
+      qdm[m.body_dofadr[b]] = qd[k];
+      qddm[m.body_dofadr[b]] = qdd[k];
+    }
+    const int tip = jk_model_link(&m, "tip");
+    ASSERT_EQ(jk_wrench_link(&m, tip, tip_wrench, &fext[6 * m.link_body[tip]]), JK_OK);
+    ASSERT_EQ(jk_rnea(&m, d, qm.data(), qdm.data(), qddm.data(), fext.data(), tau.data()), JK_OK);
+    std::vector<double> want(7);
+    for (int k = 0; k < 7; k++) want[k] = tau[m.body_dofadr[jk_model_joint(&m, names[k].c_str())]];
+    for (const Follower &f : kGripperFollowers) want[index(f.master)] += f.mult * want[index(f.joint)];
+    jk_data_destroy(d);
+
+    double scale = 1.0;
+    for (double x : want) scale = std::max(scale, std::abs(x));
+    const sensor_msgs::JointState &e = p.efforts();
+    const joint_kinetics::JointKinetics &k = p.kinetics();
+    for (int j = 0; j < 7; j++) {
+      SCOPED_TRACE(names[j]);
+      EXPECT_NEAR(e.position[j], q[j], 1e-12);
+      EXPECT_NEAR(e.velocity[j], qd[j], 1e-9);  // the three-point differentiator: exact for quadratics
+      EXPECT_NEAR(k.acceleration[j], qdd[j], 1e-7);
+      EXPECT_NEAR(e.effort[j], want[j], 1e-7 * scale);  // through qdd's 1e-7
+      EXPECT_NEAR(k.effort_inertial[j] + k.effort_velocity[j] + k.effort_gravity[j] + k.effort_external[j],
+                  k.effort[j], 1e-9 * scale);
+      EXPECT_EQ(p.powers().power[j], e.effort[j] * e.velocity[j]);
+    }
+    for (const Follower &f : kGripperFollowers) {  // exactly on the coupling
+      EXPECT_EQ(e.position[index(f.joint)], f.mult * e.position[index(f.master)] + f.offset) << f.joint;
+      EXPECT_EQ(e.velocity[index(f.joint)], f.mult * e.velocity[index(f.master)]) << f.joint;
+    }
+    // induced accelerations: rows sum to the acceleration used, a follower's
+    // row is its multiplier times its master's
+    const joint_kinetics::InducedAccelerations &ia = p.induced();
+    const size_t ns = ia.source.size();
+    for (int j = 0; j < 7; j++) {
+      double sum = 0.0;
+      for (size_t c = 0; c < ns; c++) sum += ia.acceleration[j * ns + c];
+      EXPECT_NEAR(sum, k.acceleration[j], 1e-6 * (1 + std::abs(k.acceleration[j]))) << names[j];
+    }
+    for (const Follower &f : kGripperFollowers)
+      for (size_t c = 0; c < ns; c++)
+        EXPECT_NEAR(ia.acceleration[index(f.joint) * ns + c], f.mult * ia.acceleration[index(f.master) * ns + c],
+                    1e-9 * (1 + std::abs(ia.acceleration[index(f.joint) * ns + c])))
+            << f.joint << " " << ia.source[c];
+  }
+}
+
+// A follower's position, when given, must agree with its master's within
+// mimic_tolerance; the value used is always the master's.
+TEST(Pipeline, MimicPositionIsCheckedAgainstItsMaster) {
+  for (double error : {5e-5, 2e-4}) {
+    CountingSink sink;
+    jk::PipelineConfig cfg;
+    cfg.sample_rate_hz = 100.0;
+    jk::KineticsPipeline p(gripper(), cfg, &sink);
+    sensor_msgs::JointState js;
+    js.header.stamp = ros::Time(5.0);
+    js.name = {"shoulder", "elbow", "wrist", "left_finger_joint", "tip_joint"};
+    js.position = {0.1, 0.2, 0.3, 0.02, 10.0 * 0.02 + 0.03 + error};
+    const Reason r = p.on_joint_state(js, ros::Time(5.0));
+    if (error < cfg.mimic_tolerance) {
+      EXPECT_EQ(r, Reason::kNone) << p.message();
+      const auto &names = p.joint_names();
+      const int tip = static_cast<int>(std::find(names.begin(), names.end(), "tip_joint") - names.begin());
+      EXPECT_DOUBLE_EQ(p.efforts().position[tip], 10.0 * 0.02 + 0.03);
+    } else {
+      EXPECT_EQ(r, Reason::kMimicMismatch);
+      EXPECT_EQ(p.count(Reason::kMimicMismatch), 1);
+      EXPECT_EQ(sink.n, 0);
+      const std::string msg = p.message();
+      for (const char *needle : {"'tip_joint'", "'left_finger_joint'", "mimic_tolerance"})
+        EXPECT_NE(msg.find(needle), std::string::npos) << msg;
+    }
+  }
+  // an independent joint is still required
+  CountingSink sink;
+  jk::KineticsPipeline p(gripper(), jk::PipelineConfig(), &sink);
+  sensor_msgs::JointState js;
+  js.header.stamp = ros::Time(5.0);
+  js.name = {"shoulder", "elbow", "wrist", "right_finger_joint"};
+  js.position = {0.1, 0.2, 0.3, 0.02};
+  EXPECT_EQ(p.on_joint_state(js, ros::Time(5.0)), Reason::kMissingJoint);
+  EXPECT_NE(std::string(p.message()).find("'left_finger_joint'"), std::string::npos) << p.message();
+}
+
+// A wrench input on a link welded to the fixed world loads no joint: a
+// warning naming it, not a refusal, and the outputs of the other inputs only.
+TEST(Pipeline, WrenchOnALinkWeldedToTheWorldIsAWarning) {
+  CountingSink with_sink, without_sink;
+  jk::PipelineConfig with = two_inputs(), without = two_inputs();
+  with.publish_induced = without.publish_induced = true;
+  with.wrenches.push_back({"base_wrench", "base"});
+  jk::KineticsPipeline pw(arm(), with, &with_sink), po(arm(), without, &without_sink);
+  ASSERT_EQ(pw.warnings().size(), 1u);
+  EXPECT_NE(pw.warnings()[0].find("link 'base'"), std::string::npos) << pw.warnings()[0];
+  EXPECT_NE(pw.warnings()[0].find("loads no joint"), std::string::npos) << pw.warnings()[0];
+  EXPECT_TRUE(po.warnings().empty());
+  const double big[6] = {50, -40, 30, 500, 600, -700};
+  for (int i = 0; i < 3; i++) {
+    const double t = 7.0 + 0.01 * i;
+    for (jk::KineticsPipeline *p : {&pw, &po}) {
+      ASSERT_EQ(p->on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr), Reason::kNone);
+      ASSERT_EQ(p->on_wrench(1, wrench(t, "plate", kPlateWrench), ros::Time(t), kRot30z, kPlatePos), Reason::kNone);
+    }
+    ASSERT_EQ(pw.on_wrench(2, wrench(t, "base", big), ros::Time(t), nullptr, nullptr), Reason::kNone);
+    ASSERT_EQ(pw.on_joint_state(joint_state(t, kPose), ros::Time(t)), Reason::kNone) << pw.message();
+    ASSERT_EQ(po.on_joint_state(joint_state(t, kPose), ros::Time(t)), Reason::kNone) << po.message();
+  }
+  ASSERT_EQ(with_sink.n, 3);
+  EXPECT_EQ(pw.efforts().effort, po.efforts().effort);
+  const auto &ia = pw.induced();
+  ASSERT_EQ(ia.source.back(), "wrench:base_wrench");
+  const size_t ns = ia.source.size();
+  for (size_t j = 0; j < ia.name.size(); j++) {
+    EXPECT_EQ(ia.acceleration[j * ns + ns - 1], 0.0);
+    for (size_t c = 0; c + 1 < ns; c++)
+      EXPECT_EQ(ia.acceleration[j * ns + c], po.induced().acceleration[j * (ns - 1) + c]);
+  }
 }
 
 #ifdef JK_COUNT_ALLOC

@@ -76,6 +76,7 @@ PipelineConfig read_config(const ros::NodeHandle &pnh) {
   pnh.param("publish_induced", c.publish_induced, c.publish_induced);
   pnh.param("marker_scale", c.marker_scale, c.marker_scale);
   pnh.param("world_frame", c.world_frame, c.world_frame);
+  pnh.param("mimic_tolerance", c.mimic_tolerance, c.mimic_tolerance);
   return c;
 }
 
@@ -97,12 +98,14 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh)
   ModelPtr model;
   UrdfOptions opts;
   if (!cfg_.world_frame.empty()) opts.base_joint = "floating";  // the root moves in world_frame
+  opts.warn = [](const std::string &w) { ROS_WARN("robot_description: %s", w.c_str()); };
   try {
     model = model_from_urdf_string(read_robot_description(nh_), opts);
   } catch (const UrdfError &e) {
     throw std::runtime_error(std::string("robot_description: ") + e.what());
   }
   pipeline_.reset(new KineticsPipeline(std::move(model), cfg_, this, this, this));
+  for (const std::string &w : pipeline_->warnings()) ROS_WARN("%s", w.c_str());
 
   efforts_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_efforts", kQueue);
   powers_pub_ = nh_.advertise<joint_kinetics::JointPowers>("joint_powers", kQueue);

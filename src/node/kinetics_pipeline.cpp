@@ -18,7 +18,7 @@ const char *const kReasonNames[] = {
     "duplicate stamp", "out-of-order stamp", "empty frame_id", "unknown frame_id",
     "stale wrench",   "filter design",  "clock jump back", "timing break",
     "held queue overflow", "extra joint names", "unusable velocity", "no base pose",
-    "bad base pose"};
+    "bad base pose",  "mimic mismatch"};
 static_assert(sizeof(kReasonNames) / sizeof(kReasonNames[0]) ==
                   static_cast<size_t>(Reason::kCount),
               "one name per reason");
@@ -80,6 +80,7 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
           "wrench_max_age: must be > 0");
   require(std::isfinite(cfg.wrench_wait) && cfg.wrench_wait >= 0, "wrench_wait: must be >= 0");
   require(std::isfinite(cfg.marker_scale) && cfg.marker_scale >= 0, "marker_scale: must be >= 0");
+  require(std::isfinite(cfg.mimic_tolerance) && cfg.mimic_tolerance >= 0, "mimic_tolerance: must be >= 0");
   jk_model_set_gravity(model_.get(), cfg.gravity.data());
   filter_on_ = cfg.cutoff_hz > 0;
   if (cfg.sample_rate_hz > 0) {
@@ -95,6 +96,11 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     jq_.push_back(m->body_qadr[b]);
     jv_.push_back(m->body_dofadr[b]);
   }
+  for (int k = 0; k < nj_; k++) {
+    const int mb = m->body_mimic[body_of_[k]];
+    master_.push_back(mb < 0 ? -1 : static_cast<int>(std::find(body_of_.begin(), body_of_.end(), mb) -
+                                                      body_of_.begin()));
+  }
   msg_index_.assign(nj_, -1);
 
   const int nw = static_cast<int>(cfg.wrenches.size());
@@ -107,13 +113,18 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     require(std::isfinite(age) && age >= 0,
             "external_wrenches[" + std::to_string(i) + "]: max_age must be >= 0 (0: wrench_max_age)");
     in.max_age = age > 0 ? age : cfg.wrench_max_age;
-    if (in.body == 0)  // only with a fixed base
-      throw UrdfError("external_wrenches[" + std::to_string(i) + "]: link '" +
-                      cfg.wrenches[i].link +
-                      "' is part of the fixed base: a wrench on it moves no joint");
     in.ring.resize(kWrenchCapacity);
+    if (in.body == 0) {  // only with a fixed base: received and aligned, but loads nothing
+      warnings_.push_back("external_wrenches[" + std::to_string(i) + "] ('" + cfg.wrenches[i].topic +
+                          "'): link '" + cfg.wrenches[i].link +
+                          "' is welded to the fixed world (the root link's body): a wrench on it "
+                          "loads no joint and is ignored");
+      continue;
+    }
+    winput_.push_back(i);
     wbody_.push_back(in.body);
   }
+  const int nload = static_cast<int>(wbody_.size());
 
   held_.resize(kHeldCapacity);
   held_q_.resize(kHeldCapacity * nq_);
@@ -130,9 +141,9 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
   for (auto *v : {&qd_, &qdd_, &tau_, &grav_, &cor_, &ext_, &inert_, &zero_, &power_}) v->assign(nv_, 0.0);
   fext_.assign(6 * m->nbody, 0.0);
   react_.assign(6 * m->nbody, 0.0);
-  wf_.assign(6 * nw, 0.0);
+  wf_.assign(6 * nload, 0.0);
   wworld_.assign(6 * nw, 0.0);
-  induced_out_.assign(nv_ * (nv_ + 2 + nw), 0.0);  // jk_induced's columns
+  induced_out_.assign(nv_ * (nv_ + 2 + nload), 0.0);  // jk_induced's columns
 
   // preallocated messages: names and frames set once, values sized once
   efforts_.name = names_;
@@ -158,9 +169,10 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
     induced_col_.push_back(nv_);
     induced_.source.push_back("velocity");
     induced_col_.push_back(nv_ + 1);
-    for (int i = 0; i < nw; i++) {
+    for (int i = 0; i < nw; i++) {  // -1: an input that loads no joint causes nothing
       induced_.source.push_back("wrench:" + cfg.wrenches[i].topic);
-      induced_col_.push_back(nv_ + 2 + i);
+      const auto l = std::find(winput_.begin(), winput_.end(), i) - winput_.begin();
+      induced_col_.push_back(l < nload ? nv_ + 2 + static_cast<int>(l) : -1);
     }
     if (floating_) induced_.source.push_back("base_residual");
     induced_.acceleration.assign(nj_ * induced_.source.size(), 0.0);
@@ -256,7 +268,7 @@ Reason KineticsPipeline::resolve_names(const sensor_msgs::JointState &js) {
     msg_index_[k] = -1;
     for (size_t i = 0; i < n; i++)
       if (js.name[i] == names_[k]) msg_index_[k] = static_cast<int>(i);
-    if (msg_index_[k] < 0)
+    if (msg_index_[k] < 0 && master_[k] < 0)  // a mimic joint follows its master
       return reject(Reason::kMissingJoint, "joint_states: moving URDF joint '%s' is missing",
                     names_[k].c_str());
   }
@@ -319,10 +331,25 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
   const int slot = (held_head_ + held_size_) % kHeldCapacity;
   double *q = &held_q_[slot * nq_], *qd = &held_qd_[slot * nv_];
   for (int k = 0; k < nj_; k++) {
+    if (msg_index_[k] < 0) continue;  // a mimic joint not in the message
     const double x = q[jq_[k]] = js.position[msg_index_[k]];
     if (!std::isfinite(x))
       return reject(Reason::kNonFinite, "joint_states: position of '%s' is %g", names_[k].c_str(), x);
   }
+  // mimic joints: what is given is checked, what is used follows the master
+  const jk_model *m = model_.get();
+  for (int k = 0; k < nj_; k++) {
+    if (master_[k] < 0 || msg_index_[k] < 0) continue;
+    const int b = body_of_[k];
+    const double expect = m->body_mimic_mult[b] * q[jq_[master_[k]]] + m->body_mimic_offset[b];
+    if (!(std::abs(q[jq_[k]] - expect) <= cfg_.mimic_tolerance))
+      return reject(Reason::kMimicMismatch,
+                    "joint_states: mimic joint '%s' at %.9g, but %.9g * '%s' (%.9g) + %.9g = %.9g "
+                    "(mimic_tolerance %g)",
+                    names_[k].c_str(), q[jq_[k]], m->body_mimic_mult[b], names_[master_[k]].c_str(),
+                    q[jq_[master_[k]]], m->body_mimic_offset[b], expect, cfg_.mimic_tolerance);
+  }
+  jk_mimic_q(m, q);
   if (have_last_ && js.header.stamp <= last_stamp_)
     return js.header.stamp == last_stamp_
                ? reject(Reason::kDuplicateStamp, "joint_states: stamp %.9f repeats the previous one",
@@ -338,6 +365,7 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
                    js.velocity.size(), js.name.size());
   }
   for (int k = 0; k < nj_ && has_qd; k++) {
+    if (master_[k] >= 0) continue;  // follows the master's (below)
     const double v = qd[jv_[k]] = js.velocity[msg_index_[k]];
     if (!std::isfinite(v)) {
       has_qd = false;
@@ -345,6 +373,7 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
                      names_[k].c_str(), v);
     }
   }
+  if (has_qd) jk_mimic_v(m, qd);
   have_last_ = true;
   last_stamp_ = js.header.stamp;
   held_[slot] = Held{js.header.stamp, now, steady, has_qd, false};
@@ -441,7 +470,7 @@ Reason KineticsPipeline::estimate_rate() {
 
 void KineticsPipeline::start_chains(const double *q, const double *qd, bool has_qd) {
   // at rest at this sample: zero derivatives unless measured
-  std::copy(q, q + nq_, q_.begin());
+  std::copy(q, q + nq_, q_.begin());  // the held q keeps the couplings already
   std::fill(qd_.begin(), qd_.end(), 0.0);
   std::fill(qdd_.begin(), qdd_.end(), 0.0);
   for (int k = 0; k < nj_ && has_qd; k++) {
@@ -454,6 +483,16 @@ void KineticsPipeline::start_chains(const double *q, const double *qd, bool has_
   }
   for (int i = 0; i < nv_; i++) jk_causal_vdiff_reset(&dv_[i], qd_[i]);
   prev_has_qd_ = has_qd;
+}
+
+// Mimic joints: their chains see inputs that follow the masters', so their
+// outputs do too up to rounding; set exactly, the tree dynamics see a motion
+// that keeps every coupling.
+void KineticsPipeline::follow_masters() {
+  const jk_model *m = model_.get();
+  jk_mimic_q(m, q_.data());
+  jk_mimic_v(m, qd_.data());
+  jk_mimic_v(m, qdd_.data());
 }
 
 // The root's body-frame velocity [omega; v] (qd_[0..5]) from the rates of its
@@ -490,6 +529,7 @@ void KineticsPipeline::step_chains(double dt, const double *q, const double *qd,
   if (floating_) base_velocity();
   for (int i = 0; i < nv_; i++) qdd_[i] = jk_causal_vdiff_step(&dv_[i], dt, qd_[i]);
   prev_has_qd_ = has_qd;
+  follow_masters();
 }
 
 Reason KineticsPipeline::process(int slot) {
@@ -612,11 +652,11 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
   if (nw > 0) {
     if (filter_on_) jk_kinematics(m, data_, q_.data());
     const double origin[3] = {0.0, 0.0, 0.0};
-    for (int i = 0; i < nw; i++) {
-      const double *w = &wworld_[6 * i];
-      double *f = &wf_[6 * i];
-      jk_wrench_world(m, data_, inputs_[i].body, w + 3, origin, w, f);
-      for (int c = 0; c < 6; c++) fext_[6 * inputs_[i].body + c] += f[c];
+    for (size_t l = 0; l < winput_.size(); l++) {  // inputs on welded-to-world links load nothing
+      const double *w = &wworld_[6 * winput_[l]];
+      double *f = &wf_[6 * l];
+      jk_wrench_world(m, data_, wbody_[l], w + 3, origin, w, f);
+      for (int c = 0; c < 6; c++) fext_[6 * wbody_[l] + c] += f[c];
     }
   }
 
@@ -637,9 +677,14 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
     rc = jk_rnea(m, data_, q_.data(), qd_.data(), qdd_.data(), fext_.data(), tau_.data());
   }
   if (rc == JK_OK) std::copy(data_->f, data_->f + 6 * m->nbody, react_.begin());
+  // (the tree's efforts: jk_induced folds mimic joints' onto their masters itself)
   if (rc == JK_OK && cfg_.publish_induced)
-    rc = jk_induced(m, data_, q_.data(), qd_.data(), tau_.data(), nw, wbody_.data(), wf_.data(),
-                    induced_out_.data());
+    rc = jk_induced(m, data_, q_.data(), qd_.data(), tau_.data(), static_cast<int>(wbody_.size()),
+                    wbody_.data(), wf_.data(), induced_out_.data());
+  // mimic joints: each master's efforts become its coordinate's generalized
+  // forces (a follower keeps its own); the split folds alike, and still sums
+  if (rc == JK_OK)
+    for (auto *v : {&tau_, &inert_, &cor_, &grav_, &ext_}) jk_mimic_fold(m, v->data());
   if (rc == JK_OK) jk_joint_power(m, tau_.data(), qd_.data(), power_.data());
   if (rc != JK_OK || !outputs_finite()) {
     // the filters and differentiators hold the values that overflowed (an
@@ -721,7 +766,8 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
     for (int k = 0; k < nj_; k++) {
       const int i = jv_[k];
       double *row = &induced_.acceleration[k * nsrc];
-      for (size_t j = 0; j < ncol; j++) row[j] = induced_out_[induced_col_[j] * nv_ + i];
+      for (size_t j = 0; j < ncol; j++)
+        row[j] = induced_col_[j] < 0 ? 0.0 : induced_out_[induced_col_[j] * nv_ + i];
       if (floating_) {
         // base_residual: what the six residual efforts cause together (M^-1
         // is linear, so their columns add up to M^-1 [residual; 0])

@@ -135,6 +135,10 @@ struct PipelineConfig {
   double wrench_wait = 0.0;     // s a joint state may wait for wrenches (steady clock and ROS time)
   bool publish_induced = false; // fill InducedAccelerations (moving base: + "base_residual")
   double marker_scale = 0.01;   // marker length per unit effort, m/(N*m) (m/N)
+  // rad or m: a mimic joint's position in joint_states, when given, may
+  // differ this much from multiplier * master + offset (drivers publish it
+  // computed from the master and rounded)
+  double mimic_tolerance = 1e-4;
   std::vector<WrenchInputConfig> wrenches;
 };
 
@@ -161,6 +165,7 @@ enum class Reason {
   kBadVelocity,    // velocity non-finite or of another length: differentiated instead
   kNoBasePose,     // moving base: no root pose at the stamp (within wrench_wait)
   kBadBasePose,    // moving base: quaternion not of unit norm
+  kMimicMismatch,  // a mimic joint's position is not multiplier * master + offset
   kCount
 };
 const char *reason_name(Reason r);
@@ -271,6 +276,9 @@ class KineticsPipeline {
   const geometry_msgs::WrenchStamped &base_residual() const { return base_residual_; }
   // Names of the moving joints in output order (model order).
   const std::vector<std::string> &joint_names() const { return names_; }
+  // What the configuration accepts but a user should hear about (a wrench
+  // input on a link welded to the fixed world, which loads no joint), once.
+  const std::vector<std::string> &warnings() const { return warnings_; }
 
  private:
   struct WrenchSample {
@@ -319,6 +327,7 @@ class KineticsPipeline {
   Reason estimate_rate();
   void start_chains(const double *q, const double *qd, bool has_qd);
   void step_chains(double dt, const double *q, const double *qd, bool has_qd);
+  void follow_masters();
 
   ModelPtr model_;
   jk_data *data_ = nullptr;
@@ -333,6 +342,8 @@ class KineticsPipeline {
   std::vector<std::string> names_;      // moving joints, model order
   std::vector<int> body_of_;            // per output joint: body index
   std::vector<int> jq_, jv_;            // per output joint: position / velocity index
+  std::vector<int> master_;             // per output joint: its master's output index, -1 independent
+  std::vector<std::string> warnings_;
 
   // name resolution: current message layout
   std::vector<std::string> msg_names_;  // the name list last resolved
@@ -373,7 +384,8 @@ class KineticsPipeline {
   std::vector<int> induced_col_;  // per published source but base_residual: its jk_induced column
   std::vector<double> wworld_;  // per input [n_O; f] in the world, about its origin
   std::vector<double> react_;   // nbody x 6: the full RNEA's d->f (joint reactions)
-  std::vector<int> wbody_;
+  std::vector<int> wbody_;      // per loading input (body > 0): its body
+  std::vector<int> winput_;     // per loading input: its index in cfg.wrenches
 
   // outputs
   sensor_msgs::JointState efforts_;

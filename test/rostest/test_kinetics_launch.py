@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """rostest case (rostest_kinetics_launch.test): `roslaunch joint_kinetics
 kinetics.launch model:=URDF` comes up for every bundled URDF (urdf/*.urdf)
-with the default config/kinetics.yaml.
+and for test/urdf/gripper_mimic.urdf (mimic joints, a dummy root inertia, a
+lost visual: warnings, not refusals) with the default config/kinetics.yaml.
 
 For each URDF in turn the test runs that command as a user would (against the
 master rostest started on a private port), then publishes joint states (every
@@ -32,16 +33,21 @@ from sensor_msgs.msg import JointState
 from tf2_msgs.msg import TFMessage
 
 PKG = rospkg.RosPack().get_path("joint_kinetics")
-URDFS = sorted(glob.glob(os.path.join(PKG, "urdf", "*.urdf")))
+URDFS = sorted(glob.glob(os.path.join(PKG, "urdf", "*.urdf"))) + [
+    os.path.join(PKG, "test", "urdf", "gripper_mimic.urdf")]
 UP_TIMEOUT = 30.0    # s: roslaunch, both nodes and the connections on a loaded machine
 DOWN_TIMEOUT = 20.0  # s: roslaunch's own SIGINT escalation takes up to 15 s
 
 
 def moving_joints_and_links(urdf):
-    """Names of the URDF's non-fixed joints and of their child links."""
+    """Names of the URDF's non-fixed joints, of those without <mimic> (what
+    joint_states must carry: mimic joints follow their masters) and of their
+    child links."""
     root = ET.parse(urdf).getroot()
     joints = [j for j in root.findall("joint") if j.get("type") != "fixed"]
-    return [j.get("name") for j in joints], {c.get("link") for j in joints for c in j.findall("child")}
+    independent = [j.get("name") for j in joints if j.find("mimic") is None]
+    return ([j.get("name") for j in joints], independent,
+            {c.get("link") for j in joints for c in j.findall("child")})
 
 
 class KineticsLaunch(unittest.TestCase):
@@ -75,7 +81,7 @@ class KineticsLaunch(unittest.TestCase):
 
     def check_model(self, urdf):
         """None when the launch came up with this URDF, else what went wrong."""
-        joints, links = moving_joints_and_links(urdf)
+        joints, independent, links = moving_joints_and_links(urdf)
         name = os.path.basename(urdf)
         with self.cv:
             del self.efforts[:]
@@ -96,7 +102,7 @@ class KineticsLaunch(unittest.TestCase):
             deadline = rospy.get_rostime() + rospy.Duration(UP_TIMEOUT)
             ok = False
             while not ok and launch.poll() is None and rospy.get_rostime() < deadline:
-                js = JointState(name=joints, position=[0.0] * len(joints))
+                js = JointState(name=independent, position=[0.0] * len(independent))
                 js.header.stamp = rospy.Time.now()
                 self.pub.publish(js)
                 with self.cv:
