@@ -6,8 +6,10 @@ Usage: /usr/bin/python3 test/test_jk_analyze.py PATH/TO/jk_analyze SOURCE_DIR [-
 Oracles are closed forms computed here, never jk_analyze itself: a single
 pendulum's equation of motion, the moment of a static force about each joint
 from planar forward kinematics, numpy's linear interpolation, and the
-Butterworth magnitude response. Prints "N passed, N failed" last and exits
-non-zero on any failure.
+Butterworth magnitude response. For mimic joints: the same model with the
+follower welded (multiplier 0), and the virtual-work sum over the plain tree
+(the <mimic> elements removed, every joint's values given). Prints
+"N passed, N failed" last and exits non-zero on any failure.
 """
 import math
 import os
@@ -43,6 +45,7 @@ L1, L2 = 0.4, 0.4
 # a whole line (a missing column: the header), "FILE: message" for the file
 LOCATED = re.compile(
     r"^jk_analyze: (?P<file>[^:]+)(?::(?P<line>\d+)(?::(?P<col>\d+))?)?: (?P<msg>.*)$")
+WARNING = "jk_analyze: warning: "
 
 
 def write_csv(path, columns):
@@ -71,9 +74,9 @@ class AnalyzeTest(unittest.TestCase):
     def path(self, name):
         return os.path.join(self.dir, name)
 
-    def run_tool(self, *args):
+    def run_tool(self, *args, env=None):
         p = subprocess.run([EXE] + [str(a) for a in args], capture_output=True, text=True,
-                           timeout=60)
+                           timeout=60, env=env)
         return p.returncode, p.stdout, p.stderr
 
     def analyze(self, *args):
@@ -94,15 +97,19 @@ class AnalyzeTest(unittest.TestCase):
     def urdf(self, name):
         return os.path.join(SRC, "urdf", name)
 
-    def expect_error(self, args, rc, file=None, line=None, col=None, words=()):
+    def expect_error(self, args, rc, file=None, line=None, col=None, words=(), warnings=False):
         """Runs a failing case: exit status, ONE stderr line with the location,
-        and neither the --out file nor any temporary beside it left behind."""
+        and neither the --out file nor any temporary beside it left behind.
+        warnings: the model's own warning lines may come first."""
         out = self.path("bad_out.csv")
         before = sorted(os.listdir(self.dir))
         code, stdout, stderr = self.run_tool(*args, "--out", out)
         self.assertEqual(code, rc, stderr)
         self.assertEqual(stdout, "")
         lines = stderr.split("\n")
+        if warnings:
+            while len(lines) > 2 and lines[0].startswith(WARNING):
+                lines.pop(0)
         self.assertEqual(len(lines), 2, "not one line: %r" % stderr)
         self.assertEqual(lines[1], "")
         msg = lines[0]
@@ -171,6 +178,8 @@ class ContractTest(AnalyzeTest):
         self.assertEqual(rc, 0)
         self.assertIn("Default 6 Hz", stdout)
         self.assertIn("1-dof", stdout)
+        for option in ("--mimic-tolerance", "--repair-inertia"):
+            self.assertIn(option, stdout)
 
 
 class PendulumTest(AnalyzeTest):
@@ -391,6 +400,347 @@ class WrenchTest(AnalyzeTest):
                           ["1.01", "outside", wrenches, "extrapolated"])
 
 
+class WeldedWrenchTest(AnalyzeTest):
+    def test_wrench_on_link_fixed_to_world_warns_and_is_ignored(self):
+        # "base" is two_link's root, welded to the world: its wrench goes
+        # straight to the ground and loads no joint
+        t = np.arange(20) / 100.0
+        states = self.path("states.csv")
+        write_csv(states, [("time", t), ("q:joint1", 0.3 + 0 * t), ("q:joint2", 0.5 + 0.1 * t)])
+        link2 = [("fx:link2", 3 + t), ("fy:link2", -20 + t), ("fz:link2", 0 * t)]
+        base = [("fx:base", 100 + t), ("fy:base", -500 + t), ("fz:base", 7 + 0 * t),
+                ("mz:base", 40 + 0 * t)]
+        with_base, without = self.path("with_base.csv"), self.path("without.csv")
+        write_csv(with_base, [("time", t)] + base[:2] + link2 + base[2:])
+        write_csv(without, [("time", t)] + link2)
+        outputs = []
+        for wrenches in (with_base, without):
+            out = self.path("out.csv")
+            rc, stdout, stderr = self.run_tool("--urdf", self.urdf("two_link.urdf"), "--states",
+                                               states, "--wrenches", wrenches, "--out", out)
+            self.assertEqual((rc, stdout), (0, ""), stderr)
+            with open(out) as f:
+                outputs.append(f.read())
+            if wrenches == with_base:
+                lines = stderr.split("\n")
+                self.assertEqual(len(lines), 2, "not one warning line: %r" % stderr)
+                for w in (WARNING, with_base + ":1:2:", "link 'base'", "loads no joint",
+                          "ignored"):
+                    self.assertIn(w, lines[0])
+            else:
+                self.assertEqual(stderr, "")
+        self.assertEqual(outputs[0], outputs[1])
+        # the check can fail: the same force on link2 changes the output
+        write_csv(with_base, [("time", t)] + link2 + [(n.replace("base", "link2_tip"), v)
+                                                      for n, v in base[:3]])
+        rc, stdout, stderr = self.run_tool("--urdf", self.urdf("two_link.urdf"), "--states",
+                                           states, "--wrenches", with_base)
+        self.assertEqual((rc, stderr), (0, ""))
+        self.assertNotEqual(stdout, outputs[1])
+
+
+# gripper_mimic.urdf's followers, composed down to the independent master:
+# knuckle = 12.5 q + 0.1; tip = 0.8 knuckle - 0.05 = 10 q + 0.03; right = q
+GRIPPER_FOLLOWERS = {"knuckle_joint": ("left_finger_joint", 12.5, 0.1),
+                     "tip_joint": ("left_finger_joint", 10.0, 0.03),
+                     "right_finger_joint": ("left_finger_joint", 1.0, 0.0)}
+GRIPPER_INDEPENDENT = ["shoulder", "elbow", "wrist", "left_finger_joint"]
+
+# three links in a row; {joint2} is either a follower of joint1 with
+# multiplier 0 (rigid at the offset) or the same joint welded at that angle
+THREE_LINK = """<robot name="three_link">
+  <link name="base"/>
+  <link name="link1"><inertial><origin xyz="0.05 0.2 0.03"/><mass value="1.5"/>
+    <inertia ixx="0.02" iyy="0.015" izz="0.01" ixy="0.002" ixz="-0.001" iyz="0.003"/>
+  </inertial></link>
+  <link name="link2"><inertial><origin xyz="0.1 0.02 -0.04"/><mass value="0.8"/>
+    <inertia ixx="0.004" iyy="0.006" izz="0.005" ixy="0.0005" ixz="0.0002" iyz="-0.0004"/>
+  </inertial></link>
+  <link name="link3"><inertial><origin xyz="0.02 0.05 0.1"/><mass value="0.4"/>
+    <inertia ixx="0.002" iyy="0.001" izz="0.0015" ixy="0" ixz="0.0001" iyz="0"/>
+  </inertial></link>
+  <joint name="joint1" type="revolute"><parent link="base"/><child link="link1"/>
+    <origin xyz="0 0 0.1"/><axis xyz="1 0 0"/>
+    <limit lower="-3" upper="3" effort="100" velocity="10"/></joint>
+  {joint2}
+  <joint name="joint3" type="revolute"><parent link="link2"/><child link="link3"/>
+    <origin xyz="0.25 0.03 0" rpy="0.2 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="100" velocity="10"/></joint>
+</robot>
+"""
+THETA, PITCH0 = 0.7, 0.3  # joint2's mimic offset, and its origin's own pitch
+JOINT2_MIMIC = """<joint name="joint2" type="revolute"><parent link="link1"/>
+    <child link="link2"/><origin xyz="0.05 0.3 0" rpy="0 {p} 0"/><axis xyz="0 1 0"/>
+    <limit lower="-3" upper="3" effort="100" velocity="10"/>
+    <mimic joint="joint1" multiplier="0" offset="{theta}"/></joint>""".format(p=PITCH0,
+                                                                             theta=THETA)
+# origin rotation Ry(PITCH0) then the joint's Ry(THETA) about its y axis
+JOINT2_WELDED = """<joint name="joint2" type="fixed"><parent link="link1"/>
+    <child link="link2"/><origin xyz="0.05 0.3 0" rpy="0 {p} 0"/></joint>""".format(
+    p=PITCH0 + THETA)
+
+
+def smooth_motion(t, a, w, phase, mean):
+    """q, qd, qdd of mean + a sin(w t + phase)."""
+    s, c = np.sin(w * t + phase), np.cos(w * t + phase)
+    return mean + a * s, a * w * c, -a * w * w * s
+
+
+class MimicTest(AnalyzeTest):
+    """URDF <mimic>: followers computed from their masters, masters' efforts
+    folded by virtual work."""
+
+    def gripper_states(self, path, followers=(), n=41, order=("q",)):
+        """Exact q, qd, qdd of the independent joints; q (or `order`) columns
+        of the listed followers computed from the master here. Returns
+        {joint: (q, qd, qdd)} for every joint."""
+        t = np.arange(n) / 100.0
+        motion = {"shoulder": smooth_motion(t, 0.6, 2.0, 0.1, 0.2),
+                  "elbow": smooth_motion(t, 0.8, 3.0, 1.0, -0.4),
+                  "wrist": smooth_motion(t, 1.5, 1.5, -0.5, 0.0),
+                  "left_finger_joint": smooth_motion(t, 0.015, 4.0, 0.3, 0.02)}
+        for f, (master, mult, offset) in GRIPPER_FOLLOWERS.items():
+            mq, mqd, mqdd = motion[master]
+            motion[f] = (mult * mq + offset, mult * mqd, mult * mqdd)
+        cols = [("time", t)]
+        for j in GRIPPER_INDEPENDENT:
+            cols += [(p + ":" + j, x) for p, x in zip(("q", "qd", "qdd"), motion[j])]
+        for f in followers:
+            cols += [(p + ":" + f, x) for p, x in zip(("q", "qd", "qdd"), motion[f]) if p in order]
+        write_csv(path, cols)
+        return t, motion
+
+    def run_ok(self, *args):
+        """Success; stderr only the model's warnings (via UrdfOptions::warn).
+        Returns the output file's text and stderr."""
+        out = self.path("out.csv")
+        rc, stdout, stderr = self.run_tool(*args, "--out", out)
+        self.assertEqual((rc, stdout), (0, ""), stderr)
+        for line in stderr.split("\n")[:-1]:
+            self.assertTrue(line.startswith(WARNING), line)
+        with open(out) as f:
+            return f.read(), stderr
+
+    def test_followers_optional_and_computed_from_master(self):
+        gripper = os.path.join(SRC, "test", "urdf", "gripper_mimic.urdf")
+        bare, full = self.path("bare.csv"), self.path("full.csv")
+        _, motion = self.gripper_states(bare)
+        self.gripper_states(full, followers=GRIPPER_FOLLOWERS)
+        out_bare, stderr = self.run_ok("--urdf", gripper, "--states", bare, "--no-filter")
+        out_full, _ = self.run_ok("--urdf", gripper, "--states", full, "--no-filter")
+        self.assertEqual(out_bare, out_full)
+        # the adapter's warnings come through jk_analyze's own prefix
+        self.assertIn(WARNING, stderr)
+        self.assertIn("tool_joint", stderr)
+        self.assertNotIn("joint_kinetics: warning", stderr)
+        names, c = parse_csv(out_bare)
+        joints = [n[4:] for n in names if n.startswith("tau:")]
+        self.assertEqual(sorted(joints), sorted(GRIPPER_INDEPENDENT + list(GRIPPER_FOLLOWERS)))
+        self.assertEqual(names, ["time"] + ["%s:%s" % (p, j) for p in
+                                            ("tau", "power", "q", "qd", "qdd") for j in joints])
+        # followers from the master as used, by the multiplier and offset
+        # (1e-12: the model composes tip's 0.8 * 12.5 and 0.8 * 0.1 - 0.05 in
+        # doubles, a few ulp from 10 and 0.03, times |q| <= 0.04)
+        for f, (master, mult, offset) in GRIPPER_FOLLOWERS.items():
+            np.testing.assert_allclose(c["q:" + f], mult * c["q:" + master] + offset,
+                                       rtol=0, atol=1e-12)
+            np.testing.assert_allclose(c["qd:" + f], mult * c["qd:" + master], rtol=0, atol=1e-12)
+            np.testing.assert_allclose(c["qdd:" + f], mult * c["qdd:" + master],
+                                       rtol=0, atol=1e-12)
+        for j in GRIPPER_INDEPENDENT:  # given and unfiltered: exact round trip
+            self.assertTrue(np.array_equal(c["q:" + j], motion[j][0]), j)
+        for j in joints:
+            np.testing.assert_allclose(c["power:" + j], c["tau:" + j] * c["qd:" + j],
+                                       rtol=1e-15, atol=1e-15)
+
+        # the fold, by virtual work over the plain tree: the same URDF without
+        # <mimic> (every joint independent, given the same values) gives each
+        # joint's own effort; the master's folded effort is its own plus
+        # multiplier * each follower's, a follower's is its own. Tolerance:
+        # the followers' values given here differ from jk_analyze's by an ulp
+        # (tip's composed multiplier), efforts are <= ~10 N m.
+        with open(gripper) as f:
+            tree_urdf = re.sub(r"<mimic[^>]*/>", "", f.read())
+        self.assertNotIn("<mimic joint", tree_urdf)
+        tree = self.path("tree.urdf")
+        with open(tree, "w") as f:
+            f.write(tree_urdf)
+        self.gripper_states(full, followers=GRIPPER_FOLLOWERS, order=("q", "qd", "qdd"))
+        _, plain = parse_csv(self.run_ok("--urdf", tree, "--states", full, "--no-filter")[0])
+        scale = max(np.max(np.abs(plain["tau:" + j])) for j in joints)
+        folded = plain["tau:left_finger_joint"].copy()
+        for f, (master, mult, _) in GRIPPER_FOLLOWERS.items():
+            folded += mult * plain["tau:" + f]
+            np.testing.assert_allclose(c["tau:" + f], plain["tau:" + f], rtol=0,
+                                       atol=1e-12 * scale)
+        np.testing.assert_allclose(c["tau:left_finger_joint"], folded, rtol=0, atol=1e-12 * scale)
+        # the check can fail: the folded effort is not the tree's own
+        self.assertGreater(np.max(np.abs(folded - plain["tau:left_finger_joint"])), 1e-3)
+        for j in ("shoulder", "elbow", "wrist"):
+            np.testing.assert_allclose(c["tau:" + j], plain["tau:" + j], rtol=0,
+                                       atol=1e-12 * scale)
+
+    def test_multiplier_zero_equals_welded_joint(self):
+        # joint2 follows joint1 with multiplier 0: rigid at THETA about its y
+        # axis, the same model as joint2 fixed with its origin pitched by THETA
+        mimic, welded = self.path("mimic.urdf"), self.path("welded.urdf")
+        for path, joint2 in ((mimic, JOINT2_MIMIC), (welded, JOINT2_WELDED)):
+            with open(path, "w") as f:
+                f.write(THREE_LINK.replace("{joint2}", joint2))
+        t = np.arange(41) / 100.0
+        q1, qd1, qdd1 = smooth_motion(t, 0.9, 2.5, 0.2, 0.3)
+        q3, qd3, qdd3 = smooth_motion(t, 1.2, 3.5, -0.7, -0.2)
+        states = self.path("states.csv")
+        write_csv(states, [("time", t), ("q:joint1", q1), ("qd:joint1", qd1),
+                           ("qdd:joint1", qdd1), ("q:joint3", q3), ("qd:joint3", qd3),
+                           ("qdd:joint3", qdd3)])
+        _, cm = parse_csv(self.run_ok("--urdf", mimic, "--states", states, "--no-filter")[0])
+        _, cw = parse_csv(self.run_ok("--urdf", welded, "--states", states, "--no-filter")[0])
+        self.assertTrue(np.array_equal(cm["q:joint2"], 0 * t + THETA))
+        self.assertTrue(np.array_equal(cm["qd:joint2"], 0 * t))
+        self.assertTrue(np.array_equal(cm["qdd:joint2"], 0 * t))
+        self.assertNotIn("tau:joint2", cw)
+        # same double-precision recursions in a different order (a joint
+        # rotation vs a welded origin): 1e-9 relative to the largest effort
+        for j in ("joint1", "joint3"):
+            scale = np.max(np.abs(cw["tau:" + j]))
+            self.assertGreater(scale, 0.1, j)  # gravity and inertia load both
+            np.testing.assert_allclose(cm["tau:" + j], cw["tau:" + j], rtol=1e-9,
+                                       atol=1e-9 * scale, err_msg=j)
+        # the check can fail: joint2 left at 0 (its offset not applied) is
+        # another model
+        with open(welded, "w") as f:
+            f.write(THREE_LINK.replace("{joint2}", JOINT2_WELDED.replace(
+                'rpy="0 %r 0"' % (PITCH0 + THETA), 'rpy="0 %r 0"' % PITCH0)))
+        _, c0 = parse_csv(self.run_ok("--urdf", welded, "--states", states, "--no-filter")[0])
+        self.assertGreater(np.max(np.abs(c0["tau:joint1"] - cm["tau:joint1"])), 1e-3)
+
+    def test_inconsistent_follower_is_an_error(self):
+        gripper = os.path.join(SRC, "test", "urdf", "gripper_mimic.urdf")
+        states = self.path("states.csv")
+        _, motion = self.gripper_states(states, followers=["tip_joint"])
+        with open(states) as f:
+            lines = f.read().split("\n")
+        header = lines[0].split(",")
+        col = header.index("q:tip_joint")
+        row = 5  # data row 5 is line 7
+        cells = lines[row + 2 - 1].split(",")
+        cells[col] = repr(float(cells[col]) + 1e-3)
+        lines[row + 1] = ",".join(cells)
+        with open(states, "w") as f:
+            f.write("\n".join(lines))
+        expected = 10.0 * motion["left_finger_joint"][0][row] + 0.03
+        msg = self.expect_error(["--urdf", gripper, "--states", states, "--no-filter"], 1,
+                                states, row + 2, col + 1,
+                                ["q:tip_joint", "'tip_joint'", "'left_finger_joint'",
+                                 "given %.10g" % (expected + 1e-3), "expected %.10g" % expected,
+                                 "--mimic-tolerance"], warnings=True)
+        self.assertNotIn("warning", msg)
+        # the independent joints' columns stay required
+        write_csv(states, [("time", np.arange(5) / 100.0)] +
+                  [("q:" + j, np.zeros(5)) for j in GRIPPER_INDEPENDENT[:-1]])
+        self.expect_error(["--urdf", gripper, "--states", states], 1, states, 1, None,
+                          ["missing column", "q:left_finger_joint"], warnings=True)
+
+    def test_follower_derivative_needs_the_masters(self):
+        gripper = os.path.join(SRC, "test", "urdf", "gripper_mimic.urdf")
+        states = self.path("states.csv")
+        t = np.arange(10) / 100.0
+        cols = [("time", t)] + [("q:" + j, 0.01 + 0 * t) for j in GRIPPER_INDEPENDENT]
+        write_csv(states, cols + [("qd:knuckle_joint", 0 * t)])
+        self.expect_error(["--urdf", gripper, "--states", states, "--no-filter"], 1, states, 1,
+                          len(cols) + 1, ["qd:left_finger_joint", "knuckle_joint"],
+                          warnings=True)
+
+    def test_mimic_tolerance(self):
+        # knuckle_joint 5e-5 rad off its master's value at every sample: a
+        # rounded published follower, inside the default 1e-4, outside 1e-5
+        gripper = os.path.join(SRC, "test", "urdf", "gripper_mimic.urdf")
+        exact, off = self.path("exact.csv"), self.path("off.csv")
+        _, motion = self.gripper_states(exact)
+        t = np.arange(41) / 100.0
+        q = motion["knuckle_joint"][0]
+        with open(exact) as f:
+            lines = f.read().rstrip("\n").split("\n")
+        with open(off, "w") as f:
+            f.write(lines[0] + ",q:knuckle_joint\n")
+            for r in range(len(t)):
+                f.write(lines[r + 1] + "," + repr(float(q[r] + 5e-5)) + "\n")
+        base = ["--urdf", gripper, "--no-filter"]
+        out_exact, _ = self.run_ok(*base, "--states", exact)
+        out_off, _ = self.run_ok(*base, "--states", off)
+        self.assertEqual(out_off, out_exact)  # the given follower is not used
+        self.run_ok(*base, "--states", off, "--mimic-tolerance", "1e-4")
+        self.expect_error(base + ["--states", off, "--mimic-tolerance", "1e-5"], 1, off, 2,
+                          len(lines[0].split(",")) + 1,
+                          ["knuckle_joint", "left_finger_joint", "1e-05"], warnings=True)
+        for bad in ("-1", "x"):
+            self.expect_error(base + ["--states", off, "--mimic-tolerance", bad], 2,
+                              words=["--mimic-tolerance"])
+
+
+# a link whose inertia is not positive semi-definite (principal moments
+# 0.6, -0.4, 0.1 kg m^2)
+BAD_INERTIA = """<robot name="bad_inertia">
+  <link name="base"/>
+  <link name="lever"><inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+    <inertia ixx="0.1" iyy="0.1" izz="0.1" ixy="0.5" ixz="0" iyz="0"/></inertial></link>
+  <joint name="pivot" type="continuous"><parent link="base"/><child link="lever"/>
+    <axis xyz="0 0 1"/></joint>
+</robot>
+"""
+
+
+class RepairInertiaTest(AnalyzeTest):
+    def test_repair_inertia(self):
+        model = self.path("bad_inertia.urdf")
+        with open(model, "w") as f:
+            f.write(BAD_INERTIA)
+        t = np.arange(10) / 100.0
+        states = self.path("states.csv")
+        write_csv(states, [("time", t), ("q:pivot", t), ("qd:pivot", 1 + 0 * t),
+                           ("qdd:pivot", 2 + 0 * t)])
+        args = ["--urdf", model, "--states", states, "--no-filter", "--gravity", "0,0,0"]
+        self.expect_error(args, 1, words=["lever", "positive semi-definite", "--repair-inertia"])
+        out = self.path("out.csv")
+        rc, stdout, stderr = self.run_tool(*args, "--repair-inertia", "--out", out)
+        self.assertEqual((rc, stdout), (0, ""), stderr)
+        lines = stderr.split("\n")
+        self.assertEqual(len(lines), 2, stderr)
+        for w in (WARNING, "lever", "repaired"):
+            self.assertIn(w, lines[0])
+        # repaired: izz becomes the mean principal moment (0.6 - 0.4 + 0.1)/3,
+        # plus m r^2 about the pivot; no gravity, so tau = I qdd
+        with open(out) as f:
+            _, c = parse_csv(f.read())
+        np.testing.assert_allclose(c["tau:pivot"], (0.1 + 1 * 0.2 ** 2) * 2.0, rtol=1e-12)
+
+
+class LocaleTest(AnalyzeTest):
+    def test_output_independent_of_locale(self):
+        # a decimal-comma locale would change strtod and printf's %g only if
+        # jk_analyze called setlocale: it must not
+        locale = "de_DE.UTF-8"
+        env = dict(os.environ, LC_ALL=locale)
+        p = subprocess.run(["/usr/bin/printf", "%.1f", "1.5"], capture_output=True, text=True,
+                           env=env)
+        self.assertEqual(p.stdout, "1,5", "locale %s is missing (scripts/deps.sh generates it): "
+                         "the test would prove nothing" % locale)
+        data = os.path.join(SRC, "data")
+        args = ["--urdf", self.urdf("leg3.urdf"),
+                "--states", os.path.join(data, "leg3_trial_states.csv"),
+                "--wrenches", os.path.join(data, "leg3_trial_wrenches.csv"),
+                "--gravity", "0,-9.81,0", "--cutoff", "6.5"]
+        outputs = []
+        for lc in ("C", locale):
+            rc, stdout, stderr = self.run_tool(*args, env=dict(os.environ, LC_ALL=lc))
+            self.assertEqual((rc, stderr), (0, ""), lc)
+            outputs.append(stdout)
+        self.assertGreater(len(outputs[0].split("\n")), 50)  # 88 samples
+        self.assertIn(".", outputs[0].split("\n")[1])
+        self.assertEqual(outputs[1], outputs[0])
+
+
 class BadInputTest(AnalyzeTest):
     def setUp(self):
         super().setUp()
@@ -494,11 +844,6 @@ class BadInputTest(AnalyzeTest):
                                   ("fz:link2", self.t), ("px:link2", self.t)])
         self.expect_error(self.args(None, self.wrenches), 1, self.wrenches, 1, None,
                           ["missing column", "py:link2"])
-
-    def test_wrench_on_fixed_root(self):
-        self.edit(self.wrenches, 1, "time,fx:base,fy:base,fz:base")
-        self.expect_error(self.args(None, self.wrenches), 1, self.wrenches, 1, 2,
-                          ["base", "world"])
 
     def test_wrench_bad_cell_and_time(self):
         self.cell(self.wrenches, 4, 2, "NaN")

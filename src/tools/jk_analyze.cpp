@@ -33,22 +33,34 @@ constexpr double kUniformTolerance = 0.01;
 // State times this close (in wrench sample steps) beyond the wrench time
 // range count as inside: rounding of times printed to CSV, not extrapolation.
 constexpr double kRangeSlack = 1e-6;
+// Largest deviation of a given follower (<mimic>) value from the one computed
+// from its master that still counts as consistent: drivers and encoders
+// publish followers computed from the master and rounded (a few digits).
+constexpr double kDefaultMimicTolerance = 1e-4;
 
 const char kHelp[] =
     "usage: jk_analyze --urdf MODEL.urdf --states STATES.csv [--wrenches WRENCHES.csv]\n"
     "                  [--gravity GX,GY,GZ] [--cutoff HZ | --no-filter] [--out OUT.csv]\n"
+    "                  [--mimic-tolerance X] [--repair-inertia]\n"
     "\n"
     "Inverse dynamics of a recorded trial: joint efforts and powers per sample.\n"
     "\n"
     "MODEL.urdf   the model; its root link is fixed to the world (world frame =\n"
     "             root link frame). Only 1-dof joints (revolute, continuous,\n"
     "             prismatic) are supported for now: planar and floating joints are\n"
-    "             rejected. Fixed joints are welded (no column).\n"
+    "             rejected. Fixed joints are welded (no column). A joint with\n"
+    "             <mimic> (a follower) moves with its master: q = multiplier *\n"
+    "             q_master + offset, qd and qdd multiplier times the master's.\n"
     "STATES.csv   header row, then one row per sample, columns in any order:\n"
     "             time (s, strictly increasing); q:<joint> for every moving joint\n"
-    "             (rad or m); optional qd:<joint> and qdd:<joint>. Given qd/qdd are\n"
-    "             used as they are; missing ones are differentiated from the\n"
-    "             (filtered) positions (second-order differences, any spacing).\n"
+    "             (rad or m; optional for a follower, see below); optional\n"
+    "             qd:<joint> and qdd:<joint>. Given qd/qdd are used as they are;\n"
+    "             missing ones are differentiated from the (filtered) positions\n"
+    "             (second-order differences, any spacing).\n"
+    "             Followers' q:, qd:, qdd: are optional; when given they are only\n"
+    "             checked against the values computed from the master's columns as\n"
+    "             read (a follower's qd: or qdd: needs the master's), and the\n"
+    "             computed values are used.\n"
     "WRENCHES.csv optional; time (s, its own sampling), then per loaded link\n"
     "             fx:<link> fy:<link> fz:<link> (N, required), px: py: pz: (point of\n"
     "             application, m; default the link frame origin at that sample) and\n"
@@ -67,10 +79,29 @@ const char kHelp[] =
     "             steps within 1% of the median step.\n"
     "--no-filter  no filtering (then time steps may vary).\n"
     "--out        output file, written only when complete (default stdout).\n"
+    "--mimic-tolerance X\n"
+    "             largest |given - computed| of a follower's value (rad or m; the\n"
+    "             same number in rad/s, m/s and per s^2 for qd:, qdd:) still taken\n"
+    "             as consistent, else an error. Default 1e-4: encoders and drivers\n"
+    "             publish followers computed from the master, rounded.\n"
+    "--repair-inertia\n"
+    "             replace a physically impossible body inertia (not positive\n"
+    "             semi-definite, or breaking the triangle inequality) by the\n"
+    "             isotropic one of the same trace, and say what changed on stderr;\n"
+    "             without it a non-positive-semi-definite inertia is an error.\n"
     "\n"
     "Output CSV: time, tau:<joint> (N m or N; the effort the parent applies to the\n"
     "child about/along the URDF axis), power:<joint> (W, tau*qd, positive =\n"
-    "generation), then the q:, qd:, qdd: used; 17 significant digits.\n"
+    "generation), then the q:, qd:, qdd: used; 17 significant digits. Every\n"
+    "moving joint has columns, followers too (their q, qd, qdd computed from the\n"
+    "master). A master's tau is the generalized force of its coordinate: its own\n"
+    "effort plus multiplier * each follower's (virtual work); a follower's tau is\n"
+    "what its own joint transmits, so a follower's power is part of its master's\n"
+    "(sum only the independent joints' powers for the total).\n"
+    "\n"
+    "Warnings (a wrench on a link fixed to the world, which loads no joint and is\n"
+    "ignored; the model's impossible inertias, repairs, ignored URDF elements) go\n"
+    "to stderr as \"jk_analyze: warning: ...\" lines.\n"
     "\n"
     "Exit status: 0 success, 1 bad data or model (one line on stderr naming file,\n"
     "line and column), 2 bad command line.\n";
@@ -88,7 +119,18 @@ struct Options {
   bool have_cutoff = false;
   double cutoff_hz = kDefaultCutoffHz;
   bool filter = true;
+  double mimic_tolerance = kDefaultMimicTolerance;
+  bool repair_inertia = false;
 };
+
+// One line, whatever the message holds.
+void report(const std::string &what) {
+  std::string line = what;
+  std::replace(line.begin(), line.end(), '\n', ' ');
+  std::fprintf(stderr, "jk_analyze: %s\n", line.c_str());
+}
+
+void warn(const std::string &what) { report("warning: " + what); }
 
 // A number for messages: short, but never rounded to a misleading value.
 std::string num(double x) {
@@ -121,8 +163,9 @@ std::vector<double> parse_numbers(const std::string &opt, const std::string &tex
 
 // Returns false when --help was asked for.
 bool parse_args(int argc, char **argv, Options *o) {
-  const std::vector<std::string> valued{"--urdf",    "--states", "--wrenches",
-                                        "--gravity", "--cutoff", "--out"};
+  const std::vector<std::string> valued{"--urdf",   "--states", "--wrenches",      "--gravity",
+                                        "--cutoff", "--out",    "--mimic-tolerance"};
+  const std::vector<std::string> flags{"--no-filter", "--repair-inertia"};
   std::vector<std::string> seen;
   for (int i = 1; i < argc; i++) {
     std::string arg = argv[i], value;
@@ -135,13 +178,15 @@ bool parse_args(int argc, char **argv, Options *o) {
       arg.resize(eq);
     }
     const bool takes_value = std::find(valued.begin(), valued.end(), arg) != valued.end();
-    if (!takes_value && arg != "--no-filter") throw UsageError("unknown option " + arg);
+    const bool is_flag = std::find(flags.begin(), flags.end(), arg) != flags.end();
+    if (!takes_value && !is_flag) throw UsageError("unknown option " + arg);
     if (std::find(seen.begin(), seen.end(), arg) != seen.end())
       throw UsageError("option " + arg + " given twice");
     seen.push_back(arg);
-    if (arg == "--no-filter") {
-      if (inline_value) throw UsageError("--no-filter takes no value");
-      o->filter = false;
+    if (is_flag) {
+      if (inline_value) throw UsageError(arg + " takes no value");
+      if (arg == "--no-filter") o->filter = false;
+      else o->repair_inertia = true;
       continue;
     }
     if (!inline_value) {
@@ -158,6 +203,9 @@ bool parse_args(int argc, char **argv, Options *o) {
       const std::vector<double> g = parse_numbers(arg, value, 3);
       std::copy(g.begin(), g.end(), o->gravity);
       o->have_gravity = true;
+    } else if (arg == "--mimic-tolerance") {
+      o->mimic_tolerance = parse_numbers(arg, value, 1)[0];
+      if (!(o->mimic_tolerance >= 0)) throw UsageError("--mimic-tolerance must be >= 0");
     } else {  // --cutoff
       o->cutoff_hz = parse_numbers(arg, value, 1)[0];
       if (!(o->cutoff_hz > 0)) throw UsageError("--cutoff must be > 0 Hz");
@@ -170,10 +218,14 @@ bool parse_args(int argc, char **argv, Options *o) {
   return true;
 }
 
-// A moving joint of the model, in velocity-coordinate order.
+// A moving joint of the model, in velocity-coordinate order. A follower
+// (<mimic>) has q = mult * q_master + offset, master the index in the joint
+// list of its independent master (the model composes chains of mimics).
 struct Joint {
   std::string name;
   int qadr, dof;
+  int master = -1;  // -1: independent
+  double mult = 1, offset = 0;
 };
 
 std::vector<Joint> moving_joints(const jk_model &m, const std::string &urdf) {
@@ -185,6 +237,14 @@ std::vector<Joint> moving_joints(const jk_model &m, const std::string &urdf) {
                                " coordinates: jk_analyze supports only 1-dof joints "
                                "(revolute, continuous, prismatic) for now");
     joints.push_back({m.body_jntname[b], m.body_qadr[b], m.body_dofadr[b]});
+  }
+  // every body > 0 is a moving joint, so joint j is body j + 1
+  for (std::size_t j = 0; j < joints.size(); j++) {
+    const int b = static_cast<int>(j) + 1;
+    if (m.body_mimic[b] < 0) continue;
+    joints[j].master = m.body_mimic[b] - 1;
+    joints[j].mult = m.body_mimic_mult[b];
+    joints[j].offset = m.body_mimic_offset[b];
   }
   if (joints.empty()) throw std::runtime_error(urdf + ": the model has no moving joints");
   return joints;
@@ -285,19 +345,74 @@ Kinematics read_states(const Options &o, const jk_model &m, const std::vector<Jo
   }
   bool differentiate = false;
   for (std::size_t j = 0; j < joints.size(); j++) {
+    if (joints[j].master >= 0) continue;  // computed from the master
     if (col[j][0] < 0)
       throw jk::csv::Error(t.file, 1, 0, "",
-                           "missing column \"q:" + joints[j].name +
-                               "\" (every moving joint of the model needs one)");
+                           "missing column \"q:" + joints[j].name + "\" (every moving joint " +
+                               (m.nmimic ? "that follows no other (<mimic>) " : "of the model ") +
+                               "needs one)");
     differentiate = differentiate || col[j][1] < 0 || col[j][2] < 0;
+  }
+  // a follower's derivative is checked against its master's as given; a
+  // differentiated (and filtered) one carries errors no tolerance can bound
+  const char *const order_name[3] = {"q", "qd", "qdd"};
+  for (std::size_t j = 0; j < joints.size(); j++) {
+    const Joint &f = joints[j];
+    for (int order = 1; order < 3 && f.master >= 0; order++)
+      if (col[j][order] >= 0 && col[f.master][order] < 0)
+        t.fail_header(col[j][order],
+                      "joint '" + f.name + "' follows '" + joints[f.master].name +
+                          "' (<mimic>), whose " + order_name[order] +
+                          " is not given: a follower's " + order_name[order] +
+                          " can only be checked against its master's column " +
+                          order_name[order] + ":" + joints[f.master].name +
+                          " (give it, or drop this column)");
   }
   const double step =
       check_time(t, tc, differentiate ? 3 : 1, "to differentiate the positions", o.filter);
 
+  // given follower values must match the ones computed from the master's
+  // columns as read (before filtering): q = mult q_master + offset, its
+  // derivatives mult times the master's
+  for (std::size_t j = 0; j < joints.size(); j++) {
+    const Joint &f = joints[j];
+    if (f.master < 0) continue;
+    for (int order = 0; order < 3; order++) {
+      if (col[j][order] < 0) continue;
+      const std::vector<double> &given = t.columns[col[j][order]];
+      const std::vector<double> &master = t.columns[col[f.master][order]];
+      for (std::size_t r = 0; r < t.rows(); r++) {
+        const double expected = f.mult * master[r] + (order == 0 ? f.offset : 0.0);
+        if (!(std::fabs(given[r] - expected) <= o.mimic_tolerance))
+          t.fail_cell(r, col[j][order],
+                      "joint '" + f.name + "' follows '" + joints[f.master].name +
+                          "' (<mimic>: q = " + num(f.mult) + " q_master + " + num(f.offset) +
+                          "): given " + num(given[r]) + ", expected " + num(expected) +
+                          " from " + order_name[order] + ":" + joints[f.master].name + " = " +
+                          num(master[r]) + " (difference " +
+                          num(std::fabs(given[r] - expected)) + " > --mimic-tolerance " +
+                          num(o.mimic_tolerance) + ")");
+      }
+    }
+  }
+
+  // the independent joints' values: as given, filtered, differentiated; the
+  // followers' are then computed from them (below)
   Kinematics k;
   k.time = t.columns[tc];
-  for (std::size_t j = 0; j < joints.size(); j++) k.q.push_back(t.columns[col[j][0]]);
-  if (o.filter && t.rows() >= 2) filter_columns(t, step, o.cutoff_hz, &k.q);
+  const std::size_t n = t.rows();
+  std::vector<std::size_t> independent;
+  std::vector<std::vector<double>> qi;
+  for (std::size_t j = 0; j < joints.size(); j++)
+    if (joints[j].master < 0) {
+      independent.push_back(j);
+      qi.push_back(t.columns[col[j][0]]);
+    }
+  if (o.filter && n >= 2) filter_columns(t, step, o.cutoff_hz, &qi);
+  k.q.assign(joints.size(), std::vector<double>(n, 0.0));
+  k.qd = k.q;
+  k.qdd = k.q;
+  for (std::size_t i = 0; i < independent.size(); i++) k.q[independent[i]] = qi[i];
   // differentiate against time since the start (see jk_diff on precision)
   std::vector<double> t0(k.time);
   for (double &x : t0) x -= k.time[0];
@@ -305,16 +420,37 @@ Kinematics read_states(const Options &o, const jk_model &m, const std::vector<Jo
   using Diff = int (*)(const double *, const double *, int, double *);
   const auto derivative = [&](std::size_t j, int column, Diff diff) {
     if (column >= 0) return t.columns[column];
-    std::vector<double> dx(t.rows());
-    const int rc = diff(t0.data(), k.q[j].data(), static_cast<int>(t.rows()), dx.data());
+    std::vector<double> dx(n);
+    const int rc = diff(t0.data(), k.q[j].data(), static_cast<int>(n), dx.data());
     if (rc != JK_OK)
       throw jk::csv::Error(t.file, 0, 0, "",
                            "differentiating q:" + joints[j].name + " failed: " + jk_strerror(rc));
     return dx;
   };
-  for (std::size_t j = 0; j < joints.size(); j++) {
-    k.qd.push_back(derivative(j, col[j][1], jk_diff));
-    k.qdd.push_back(derivative(j, col[j][2], jk_diff2));
+  for (std::size_t j : independent) {
+    k.qd[j] = derivative(j, col[j][1], jk_diff);
+    k.qdd[j] = derivative(j, col[j][2], jk_diff2);
+  }
+  // followers exactly consistent with the values used for their masters,
+  // by the core's own mapping
+  if (m.nmimic > 0) {
+    std::vector<double> q(m.nq), qd(m.nv), qdd(m.nv);
+    for (std::size_t r = 0; r < n; r++) {
+      for (std::size_t j : independent) {
+        q[joints[j].qadr] = k.q[j][r];
+        qd[joints[j].dof] = k.qd[j][r];
+        qdd[joints[j].dof] = k.qdd[j][r];
+      }
+      jk_mimic_q(&m, q.data());
+      jk_mimic_v(&m, qd.data());
+      jk_mimic_v(&m, qdd.data());
+      for (std::size_t j = 0; j < joints.size(); j++)
+        if (joints[j].master >= 0) {
+          k.q[j][r] = q[joints[j].qadr];
+          k.qd[j][r] = qd[joints[j].dof];
+          k.qdd[j][r] = qdd[joints[j].dof];
+        }
+    }
   }
   return k;
 }
@@ -347,10 +483,6 @@ std::vector<LinkLoad> read_wrenches(const Options &o, const jk_model &m, const K
     } catch (const jk::UrdfError &e) {
       t.fail_header(c, std::string(e.what()) + " in " + o.urdf);
     }
-    if (m.link_body[link] == 0)
-      t.fail_header(c, "link '" + name +
-                           "' is fixed to the world (the model's root): a wrench on it "
-                           "loads no joint");
     std::size_t l = std::find(links.begin(), links.end(), link) - links.begin();
     if (l == links.size()) {
       links.push_back(link);
@@ -370,6 +502,22 @@ std::vector<LinkLoad> read_wrenches(const Options &o, const jk_model &m, const K
                                  (s < 3 ? "fx, fy, fz are required for every loaded link"
                                         : "a point of application needs px, py and pz") +
                                  ")");
+  }
+  // a link welded to the world (the root, or fixed to it) takes its wrench
+  // straight to the ground: said once per link, then left out (its columns
+  // are still checked above and its cells were read as numbers)
+  for (std::size_t l = 0; l < links.size();) {
+    if (m.link_body[links[l]] != 0) {
+      l++;
+      continue;
+    }
+    const std::array<int, 9> &c = col[l];
+    const int first = *std::min_element(c.begin(), c.begin() + 3);
+    warn(t.file + ":1:" + std::to_string(first + 1) + ": link '" + m.link_name[links[l]] +
+         "' is fixed to the world (the model's root): a wrench on it loads no joint and is "
+         "ignored");
+    links.erase(links.begin() + l);
+    col.erase(col.begin() + l);
   }
   const double step = check_time(t, tc, 2, "to interpolate", o.filter);
 
@@ -463,6 +611,10 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
     }
     if (jk_rnea(&m, d.get(), q.data(), qd.data(), qdd.data(), fext.data(), tau.data()) != JK_OK)
       fail(std::string("inverse dynamics: ") + d->error);
+    // a master's effort becomes its coordinate's generalized force (its own
+    // plus multiplier * each follower's, virtual work); followers keep
+    // what their joint transmits. No-op without mimic joints.
+    jk_mimic_fold(&m, tau.data());
     jk_joint_power(&m, tau.data(), qd.data(), power.data());
     // finite inputs can still overflow (values near DBL_MAX)
     for (int i = 0; i < m.nv; i++)
@@ -508,7 +660,18 @@ void write_output(const jk::csv::Table &t, const std::string &path) {
 }
 
 void run(const Options &o) {
-  jk::ModelPtr m = jk::model_from_urdf_file(o.urdf);
+  jk::UrdfOptions uo;
+  uo.repair_inertia = o.repair_inertia;
+  uo.warn = warn;
+  jk::ModelPtr m;
+  try {
+    m = jk::model_from_urdf_file(o.urdf, uo);
+  } catch (const jk::UrdfError &e) {
+    // the core names its option; say which of ours sets it
+    const std::string what = e.what();
+    if (what.find("repair_inertia") == std::string::npos) throw;
+    throw std::runtime_error(what + " (--repair-inertia)");
+  }
   if (o.have_gravity) {
     const int rc = jk_model_set_gravity(m.get(), o.gravity);
     if (rc != JK_OK) throw std::runtime_error(std::string("--gravity: ") + jk_strerror(rc));
@@ -520,15 +683,11 @@ void run(const Options &o) {
   write_output(inverse_dynamics(*m, joints, k, loads, o.states), o.out);
 }
 
-// One line, whatever the message holds.
-void report(const char *what) {
-  std::string line = what;
-  std::replace(line.begin(), line.end(), '\n', ' ');
-  std::fprintf(stderr, "jk_analyze: %s\n", line.c_str());
-}
-
 }  // namespace
 
+// No setlocale, ever: numbers are read with strtod and written with printf's
+// %g (csv.h), which follow LC_NUMERIC only once a program calls setlocale; so
+// they stay in the C locale ('.' decimal point) whatever LC_ALL says.
 int main(int argc, char **argv) {
   Options o;
   try {
@@ -539,7 +698,7 @@ int main(int argc, char **argv) {
     run(o);
     return 0;
   } catch (const UsageError &e) {
-    report((std::string(e.what()) + " (see jk_analyze --help)").c_str());
+    report(std::string(e.what()) + " (see jk_analyze --help)");
     return 2;
   } catch (const std::exception &e) {
     report(e.what());
