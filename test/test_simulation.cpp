@@ -1,8 +1,10 @@
 // src/sim/simulation.{h,cpp}: the simulator's dynamics, contact, trajectory
 // and controller, checked against physics and closed forms (energy, static
 // equilibrium, Coulomb sliding, the stated contact law computed here
-// independently) and for bad configuration; built a second time with
-// JK_COUNT_ALLOC for the no-allocation proof.
+// independently), on a model with mimic joints (energy, couplings, the fold
+// of follower efforts, the round trip through folded inverse dynamics) and
+// for bad configuration; built a second time with JK_COUNT_ALLOC for the
+// no-allocation proof.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -410,6 +412,301 @@ TEST(BadConfig, TrajectoryFileAndGains) {
   expect_config_error([&] { TrackingController c(*m, traj, {1, NAN, 3}, {1, 2, 3}); }, "kp");
 }
 
+// ---------------------------------------------------------------- mimic joints
+
+// test/urdf/gripper_mimic.urdf: shoulder, elbow, wrist (revolute), the left
+// finger (prismatic, master) with three followers: the right finger
+// (multiplier 1), the knuckle (12.5, offset 0.1 rad) and the tip (following
+// the knuckle: composed 10, offset 0.03 rad). Its expected adapter warnings
+// (dummy inertias, a mimic on a fixed joint, an unnamed material) are
+// silenced here (the adapter's tests are about them).
+const std::string kGripper = std::string(JK_SOURCE_DIR) + "/test/urdf/gripper_mimic.urdf";
+
+jk::ModelPtr gripper() {
+  jk::UrdfOptions o;
+  o.warn = [](const std::string &) {};
+  return jk::model_from_urdf_file(kGripper, o);
+}
+
+bool is_follower(const jk_model &m, int k) { return m.body_mimic[m.dof_body[k]] >= 0; }
+
+// How exactly the simulation keeps the couplings: it re-imposes them after
+// every sub-step with the expression coupling_residual checks, so the
+// residual is 0 up to a compiler's contraction of a * b + c into one fma
+// (1 ulp of a value <= ~2 rad or m here). 1e-14 is a few ulps, and far below
+// what the step leaves without the re-imposition: RK4's rounding, 5.7e-13
+// after 1.5 s (measured), which a 1e-12 tolerance would let through.
+constexpr double kCoupling = 1e-14;
+
+// Largest coupling residual of the simulation's state over all followers:
+// |q_f - (mult q_m + offset)| and |qd_f - mult qd_m|.
+double coupling_residual(const Simulation &s) {
+  const jk_model &m = s.model();
+  double worst = 0;
+  for (int i = 1; i < m.nbody; i++) {
+    const int j = m.body_mimic[i];
+    if (j < 0) continue;
+    const int f = m.body_dofadr[i], k = m.body_dofadr[j];
+    worst = std::max(worst, std::fabs(s.q()[f] - (m.body_mimic_mult[i] * s.q()[k] + m.body_mimic_offset[i])));
+    worst = std::max(worst, std::fabs(s.qd()[f] - m.body_mimic_mult[i] * s.qd()[k]));
+  }
+  return worst;
+}
+
+// A start of the gripper off its rest, the masters moving; the followers'
+// entries deliberately inconsistent (set_state must replace them).
+void gripper_start(const jk_model &m, std::vector<double> &q, std::vector<double> &qd) {
+  q.assign(m.nv, 5.0);
+  qd.assign(m.nv, -3.0);
+  const char *names[] = {"shoulder", "elbow", "wrist", "left_finger_joint"};
+  const double q0[] = {0.8, -0.6, 0.4, 0.01}, qd0[] = {0.5, -1.0, 2.0, 0.02};
+  for (int i = 0; i < 4; i++) {
+    q[jk::joint_dof(m, names[i])] = q0[i];
+    qd[jk::joint_dof(m, names[i])] = qd0[i];
+  }
+}
+
+// Passive swing of the gripper; returns the largest |E(t) - E(0)| and the
+// largest coupling residual over all steps (and the initial state).
+void mimic_swing(double dt, double seconds, double *drift, double *coupling) {
+  SimConfig c;
+  c.dt = dt;
+  c.substeps = 1;
+  Simulation s(gripper(), c);
+  std::vector<double> q, qd;
+  gripper_start(s.model(), q, qd);
+  s.set_state(q.data(), qd.data());
+  const std::vector<double> tau(s.model().nv, 0.0);
+  jk_data *d = jk_data_create(&s.model());
+  const double e0 = energy(s, d);
+  *drift = 0;
+  *coupling = coupling_residual(s);
+  const long n = std::lround(seconds / dt);
+  for (long k = 0; k < n; k++) {
+    ASSERT_EQ(s.step(tau.data()), JK_OK) << s.error();
+    *drift = std::max(*drift, std::fabs(energy(s, d) - e0));
+    *coupling = std::max(*coupling, coupling_residual(s));
+  }
+  jk_data_destroy(d);
+}
+
+// A passive model with mimic joints (the tree's energy with consistent
+// followers is the constrained system's energy) conserves it to RK4's order:
+// halving the step shrinks the drift >= 10x (16x asymptotically), and at
+// 1 kHz the drift over 1.5 s stays below 1e-6 of m g l (3.9 kg x 9.81 x
+// 0.75 m ~ 29 J, the scale of the potential energy exchanged), 3e-5 J. The
+// couplings hold at every step to kCoupling, from an initial state whose
+// followers were given inconsistent values (set_state must replace them).
+TEST(Mimic, PassiveSwingConservesEnergyAndKeepsTheCouplings) {
+  const double seconds = 1.5;
+  double coarse, fine, c_coarse, c_fine;
+  mimic_swing(2e-3, seconds, &coarse, &c_coarse);
+  mimic_swing(1e-3, seconds, &fine, &c_fine);
+  std::printf("mimic energy drift over %g s: %.3g J at 2 ms, %.3g J at 1 ms; coupling residual %.3g, %.3g\n",
+              seconds, coarse, fine, c_coarse, c_fine);
+  EXPECT_LT(fine, 3e-5) << "energy drift at 1 kHz over " << seconds << " s";
+  EXPECT_GT(coarse / fine, 10.0) << "drift " << coarse << " J at 2 ms, " << fine << " J at 1 ms";
+  EXPECT_LE(c_coarse, kCoupling);
+  EXPECT_LE(c_fine, kCoupling);
+}
+
+// States (q then qd) after each of n steps of the gripper from
+// gripper_start with tau held; also checks the couplings at every step.
+std::vector<std::vector<double>> gripper_run(const std::vector<double> &tau, int n) {
+  Simulation s(gripper(), SimConfig());
+  const int nv = s.model().nv;
+  std::vector<double> q, qd;
+  gripper_start(s.model(), q, qd);
+  s.set_state(q.data(), qd.data());
+  std::vector<std::vector<double>> out;
+  for (int k = 0; k < n; k++) {
+    EXPECT_EQ(s.step(tau.data()), JK_OK) << s.error();
+    EXPECT_LE(coupling_residual(s), kCoupling) << "step " << k;
+    out.emplace_back(s.q(), s.q() + nv);
+    out.back().insert(out.back().end(), s.qd(), s.qd() + nv);
+  }
+  return out;
+}
+
+double max_difference(const std::vector<std::vector<double>> &a, const std::vector<std::vector<double>> &b) {
+  double d = 0;
+  for (size_t k = 0; k < a.size(); k++)
+    for (size_t i = 0; i < a[k].size(); i++) d = std::max(d, std::fabs(a[k][i] - b[k][i]));
+  return d;
+}
+
+// An effort at a follower acts on its master by virtual work: tau_a at the
+// knuckle (multiplier 12.5) and tau_b at the tip (composed multiplier 10)
+// move the gripper as 12.5 tau_a + 10 tau_b at the left finger would (with
+// the same effort at the shoulder in both runs). The constrained solve folds
+// the first into the second before anything else, so the runs differ by at
+// most the rounding of that sum: 1e-12 on O(1) states. And the follower
+// efforts must matter: without them the finger ends > 1e-4 m elsewhere
+// (0.04 N on ~0.1 kg for 0.5 s would move it centimetres).
+TEST(Mimic, EffortAtAFollowerActsOnItsMasterTimesTheMultiplier) {
+  jk::ModelPtr probe = gripper();
+  const jk_model &m = *probe;
+  const int finger = jk::joint_dof(m, "left_finger_joint"), knuckle = jk::joint_dof(m, "knuckle_joint"),
+            tip = jk::joint_dof(m, "tip_joint");
+  const double ka = m.body_mimic_mult[m.dof_body[knuckle]], kb = m.body_mimic_mult[m.dof_body[tip]];
+  ASSERT_EQ(ka, 12.5);
+  ASSERT_DOUBLE_EQ(kb, 10.0);
+  ASSERT_EQ(m.body_mimic[m.dof_body[tip]], m.dof_body[finger]) << "the chain is composed";
+  const double tau_a = 0.004, tau_b = -0.001;  // N*m: 0.04 N at the finger
+  std::vector<double> at_followers(m.nv, 0.0);
+  at_followers[jk::joint_dof(m, "shoulder")] = 1.5;
+  std::vector<double> at_master = at_followers, without = at_followers;
+  at_followers[knuckle] = tau_a;
+  at_followers[tip] = tau_b;
+  at_master[finger] = ka * tau_a + kb * tau_b;
+  const int n = 500;
+  const auto a = gripper_run(at_followers, n), b = gripper_run(at_master, n), c = gripper_run(without, n);
+  const double diff = max_difference(a, b), moved = std::fabs(a.back()[finger] - c.back()[finger]);
+  std::printf("follower efforts vs folded at the master: max state difference %.3g over 0.5 s; "
+              "without them the finger ends %.3g m elsewhere\n", diff, moved);
+  EXPECT_LE(diff, 1e-12);
+  EXPECT_GT(moved, 1e-4);
+}
+
+// A trajectory for the gripper's masters (shoulder, elbow, wrist, finger),
+// period 1 s; the followers' rows are nonsense (large, and inconsistent with
+// the couplings) unless `zero_followers`: the controller must ignore them.
+Trajectory gripper_trajectory(const jk_model &m, bool zero_followers) {
+  std::vector<std::vector<double>> coef(m.nv);
+  for (int k = 0; k < m.nv; k++)
+    coef[k] = zero_followers && is_follower(m, k) ? std::vector<double>{0.0} : std::vector<double>{0.7, 0.5, 0.3};
+  coef[jk::joint_dof(m, "shoulder")] = {0.3, 0.4, -0.2, 0.05, 0.1};
+  coef[jk::joint_dof(m, "elbow")] = {-0.5, 0.3, 0.2};
+  coef[jk::joint_dof(m, "wrist")] = {0.0, 0.0, 1.0};
+  coef[jk::joint_dof(m, "left_finger_joint")] = {0.02, 0.01, 0.005};
+  return Trajectory(1.0, coef);
+}
+
+// PD gains per joint, about critically damped on each coordinate's own
+// inertia (shoulder ~0.5 kg m^2, elbow ~0.1, wrist ~5e-4, finger ~0.15 kg
+// with its followers): loop frequencies 14 to 30 rad/s, kd h / inertia <=
+// 0.07 at h = 1 ms (well inside the hold's stability). The followers' gains
+// are absurd (1e6: kd h / inertia ~ 1e5 would explode at once) to show they
+// are ignored.
+std::vector<double> gripper_gains(const jk_model &m, bool kd) {
+  std::vector<double> g(m.nv, 1e6);
+  const char *names[] = {"shoulder", "elbow", "wrist", "left_finger_joint"};
+  const double kp[] = {100, 50, 0.5, 100}, kdv[] = {15, 5, 0.03, 5};
+  for (int i = 0; i < 4; i++) g[jk::joint_dof(m, names[i])] = kd ? kdv[i] : kp[i];
+  return g;
+}
+
+// The controller's feed-forward on a mimic model. On the reference (q = q_d,
+// qd = qd_d: the PD terms vanish) its efforts give exactly the reference
+// acceleration, followers included (made consistent from the masters'
+// references), through the constrained forward dynamics: to 1e-9 relative
+// (the folded RNEA and the constrained solve are two algorithms, a few
+// hundred operations through a solve of condition ~1e4). This fails if the
+// feed-forward is not folded, if the followers keep efforts besides the
+// fold (counted twice), or if the followers' reference rows are used. Those
+// rows change nothing (bit-identical efforts), and the followers get 0.
+TEST(Mimic, ControllerFeedForwardGivesTheReferenceAcceleration) {
+  jk::ModelPtr m = gripper();
+  const int nv = m->nv;
+  const Trajectory traj = gripper_trajectory(*m, false);
+  TrackingController ctl(*m, traj, gripper_gains(*m, false), gripper_gains(*m, true));
+  TrackingController ctl0(*m, gripper_trajectory(*m, true), gripper_gains(*m, false), gripper_gains(*m, true));
+  jk_model_set_gravity(m.get(), SimConfig().gravity.data());
+  jk_data *d = jk_data_create(m.get());
+  for (double t : {0.0, 0.17, 0.5, 0.83}) {
+    std::vector<double> q(nv), qd(nv), qdd(nv), tau(nv), tau0(nv), a(nv);
+    traj.eval(t, q.data(), qd.data(), qdd.data());
+    jk_mimic_q(m.get(), q.data());
+    jk_mimic_v(m.get(), qd.data());
+    jk_mimic_v(m.get(), qdd.data());
+    ASSERT_EQ(ctl.effort(t, q.data(), qd.data(), tau.data()), JK_OK) << ctl.error();
+    ASSERT_EQ(ctl0.effort(t, q.data(), qd.data(), tau0.data()), JK_OK) << ctl0.error();
+    EXPECT_EQ(tau, tau0) << "a follower's reference row must be ignored, t = " << t;
+    ASSERT_EQ(jk_aba(m.get(), d, q.data(), qd.data(), tau.data(), nullptr, a.data()), JK_OK) << d->error;
+    for (int k = 0; k < nv; k++) {
+      if (is_follower(*m, k)) {
+        EXPECT_EQ(tau[k], 0.0) << "follower " << k << " is not commanded";
+      }
+      EXPECT_NEAR(a[k], qdd[k], 1e-9 * std::max(1.0, std::fabs(qdd[k]))) << "joint " << k << ", t = " << t;
+    }
+  }
+  jk_data_destroy(d);
+}
+
+// Round trip on a mimic model: simulate the tracking controller, and at
+// every step the folded inverse dynamics (jk_rnea at the simulated q, qd and
+// jk_aba's qdd, then jk_mimic_fold) give back the folded applied efforts at
+// the independent joints. Tolerance 1e-9 of the largest folded effort
+// (rounding of the two algorithms; the finger's generalized force is ~1e-3
+// of the shoulder's, so a per-joint relative bound would measure the
+// shoulder's rounding against the finger's size). The controller also
+// tracks: each joint stays within 0.02 rad (revolute) or 2 mm (the finger)
+// of the reference, times the multiplier for a follower -- a loose bound
+// (measured: 4 % of it; the zero-order hold's lag, see
+// Controller.TracksTheTrajectoryWithinTheHoldError), there to catch a
+// controller that fights the couplings or uses the followers' gains (1e6),
+// which diverges within steps.
+TEST(Mimic, RoundTripThroughFoldedInverseDynamics) {
+  Simulation s(gripper(), SimConfig());
+  const jk_model &m = s.model();
+  const int nv = m.nv;
+  const Trajectory traj = gripper_trajectory(m, false);
+  TrackingController ctl(m, traj, gripper_gains(m, false), gripper_gains(m, true));
+  jk_data *d = jk_data_create(&m);
+  std::vector<double> q(nv), qd(nv), tau(nv), qdd(nv), id(nv), folded(nv);
+  traj.eval(0, q.data(), qd.data(), nullptr);
+  s.set_state(q.data(), qd.data());  // the followers from the masters
+  const int finger = jk::joint_dof(m, "left_finger_joint");
+  double worst_id = 0, worst_track = 0;
+  for (int k = 0; k < 1000; k++) {
+    ASSERT_EQ(ctl.effort(s.time(), s.q(), s.qd(), tau.data()), JK_OK) << ctl.error();
+    ASSERT_EQ(jk_aba(&m, d, s.q(), s.qd(), tau.data(), nullptr, qdd.data()), JK_OK) << d->error;
+    ASSERT_EQ(jk_rnea(&m, d, s.q(), s.qd(), qdd.data(), nullptr, id.data()), JK_OK) << d->error;
+    jk_mimic_fold(&m, id.data());
+    folded = tau;
+    jk_mimic_fold(&m, folded.data());
+    double scale = 1.0;
+    for (int j = 0; j < nv; j++) scale = std::max(scale, std::fabs(folded[j]));
+    for (int j = 0; j < nv; j++) {
+      if (is_follower(m, j)) continue;
+      EXPECT_NEAR(id[j], folded[j], 1e-9 * scale) << "joint " << j << ", step " << k;
+      worst_id = std::max(worst_id, std::fabs(id[j] - folded[j]) / scale);
+    }
+    ASSERT_EQ(s.step(tau.data()), JK_OK) << s.error();
+    traj.eval(s.time(), q.data(), nullptr, nullptr);
+    jk_mimic_q(&m, q.data());
+    for (int j = 0; j < nv; j++) {
+      const bool f = is_follower(m, j);
+      const int master = f ? m.body_dofadr[m.body_mimic[m.dof_body[j]]] : j;
+      const double mult = f ? std::fabs(m.body_mimic_mult[m.dof_body[j]]) : 1.0;
+      const double bound = (master == finger ? 2e-3 : 2e-2) * mult;
+      EXPECT_LT(std::fabs(q[j] - s.q()[j]), bound) << "joint " << j << ", step " << k;
+      worst_track = std::max(worst_track, std::fabs(q[j] - s.q()[j]) / bound);
+    }
+  }
+  std::printf("mimic round trip: inverse dynamics vs folded applied efforts %.3g (relative); "
+              "worst tracking error %.3g of its bound\n", worst_id, worst_track);
+  jk_data_destroy(d);
+}
+
+// Trajectory files for a mimic model: the followers' rows may be left out
+// (the controller ignores them anyway); an independent joint's may not.
+TEST(Trajectory, MimicFollowerRowsAreOptional) {
+  jk::ModelPtr m = gripper();
+  const std::string dir = testing::TempDir();
+  const std::string masters = "joint,period,c0,c1,s1\nshoulder,1,0.1,0.2,0.3\nelbow,1,0,0,0\nwrist,1,0,0,0\n";
+  const std::string ok = dir + "/gripper_ok.csv", bad = dir + "/gripper_bad.csv";
+  std::ofstream(ok) << masters << "left_finger_joint,1,0.02,0,0.01\ntip_joint,1,3,0,0\n";
+  std::ofstream(bad) << masters << "right_finger_joint,1,0.02,0,0.01\n";
+  const Trajectory t = Trajectory::load(ok, *m);
+  EXPECT_EQ(t.size(), m->nv);
+  std::vector<double> q(m->nv);
+  t.eval(0.25, q.data(), nullptr, nullptr);
+  EXPECT_NEAR(q[jk::joint_dof(*m, "shoulder")], 0.1 + 0.3, 1e-15);
+  EXPECT_EQ(q[jk::joint_dof(*m, "knuckle_joint")], 0.0) << "a missing follower row is 0";
+  expect_config_error([&] { Trajectory::load(bad, *m); }, "trajectory " + bad + ": no row for joint left_finger_joint");
+}
+
 #ifdef JK_COUNT_ALLOC
 TEST(SimulationAlloc, HookCountsAllocations) {
   g_allocs = 0;
@@ -440,6 +737,26 @@ TEST(SimulationAlloc, StepAndControllerDoNotAllocate) {
   g_counting = false;
   EXPECT_EQ(g_allocs.load(), 0);
   EXPECT_GT(loaded, 100.0) << "the stride must include stance";
+}
+
+// The same for a model with mimic joints (constrained solve, couplings
+// re-imposed, folded feed-forward).
+TEST(SimulationAlloc, MimicStepAndControllerDoNotAllocate) {
+  Simulation s(gripper(), SimConfig());
+  const Trajectory traj = gripper_trajectory(s.model(), false);
+  TrackingController ctl(s.model(), traj, gripper_gains(s.model(), false), gripper_gains(s.model(), true));
+  std::vector<double> q(s.model().nv), qd(s.model().nv), tau(s.model().nv);
+  traj.eval(0, q.data(), qd.data(), nullptr);
+  s.set_state(q.data(), qd.data());
+  g_allocs = 0;
+  g_counting = true;
+  for (int k = 0; k < 500; k++) {
+    ctl.effort(s.time(), s.q(), s.qd(), tau.data());
+    s.step(tau.data());
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_EQ(s.steps(), 500) << "every step must have succeeded";
 }
 #endif
 

@@ -109,6 +109,7 @@ Simulation::Simulation(ModelPtr model, const SimConfig &cfg) : model_(std::move(
   fext_.assign(6 * model_->nbody, 0.0);
   q_mid_.resize(model_->nq);
   jk_model_neutral(model_.get(), q_.data());
+  jk_mimic_q(model_.get(), q_.data());  // followers at their offsets
   contact(q_.data(), qd_.data(), nullptr, plate_.data());
 }
 
@@ -121,6 +122,10 @@ void Simulation::set_state(const double *q, const double *qd) {
     if (!std::isfinite(qd[i])) throw ConfigError("initial state: qd[" + std::to_string(i) + "] is not finite");
   std::copy(q, q + model_->nq, q_.begin());
   std::copy(qd, qd + model_->nv, qd_.begin());
+  // the state must satisfy the mimic couplings (jk_aba / jk_rk4 assume it):
+  // the followers' entries follow their masters
+  jk_mimic_q(model_.get(), q_.data());
+  jk_mimic_v(model_.get(), qd_.data());
   contact(q_.data(), qd_.data(), nullptr, plate_.data());
 }
 
@@ -183,11 +188,22 @@ int Simulation::step(const double *tau) {
       // start velocity and its predicted midpoint position q + qd h/2
       // (header)
       jk_integrate_q(model_.get(), q_tmp_.data(), qd_tmp_.data(), 0.5 * h, q_mid_.data());
+      jk_mimic_q(model_.get(), q_mid_.data());  // mimic couplings exact, as below
       contact(q_mid_.data(), qd_tmp_.data(), fext_.data(), nullptr);
     }
     const int rc = jk_rk4(model_.get(), data_, q_tmp_.data(), qd_tmp_.data(), tau,
                           contact_link_ >= 0 ? fext_.data() : nullptr, h, q_tmp_.data(), qd_tmp_.data());
     if (rc != JK_OK) return rc;
+    // Mimic couplings. Each RK4 stage's velocity and acceleration satisfy
+    // them (the state does, and jk_aba's constrained qdd = G (...) does), and
+    // RK4 combines the stages linearly, so q_out and qd_out satisfy them too
+    // -- but only up to rounding: the follower's entry is summed from its
+    // own stages, not computed as multiplier * master + offset. Left alone,
+    // that rounding would random-walk over the steps, and jk_aba would get a
+    // state slightly off the couplings it assumes; re-imposing them after
+    // every sub-step keeps them exact (a no-op without mimic joints).
+    jk_mimic_q(model_.get(), q_tmp_.data());
+    jk_mimic_v(model_.get(), qd_tmp_.data());
   }
   for (double x : qd_tmp_)
     if (!std::isfinite(x)) {
@@ -259,8 +275,15 @@ Trajectory Trajectory::load(const std::string &path, const jk_model &m) {
     coef[dof].assign(row.begin() + 1, row.end());
   }
   if (!header) throw ConfigError("trajectory " + path + ": no header line");
-  for (int k = 0; k < m.nv; k++)
-    if (!seen[k]) throw ConfigError("trajectory " + path + ": no row for joint " + m.body_jntname[m.dof_body[k]]);
+  for (int k = 0; k < m.nv; k++) {
+    if (seen[k]) continue;
+    // a mimic follower's reference follows its master's (TrackingController)
+    if (m.body_mimic[m.dof_body[k]] >= 0) {
+      coef[k] = {0.0};
+      continue;
+    }
+    throw ConfigError("trajectory " + path + ": no row for joint " + m.body_jntname[m.dof_body[k]]);
+  }
   check_series(period, coef, "trajectory " + path + ": ");
   return Trajectory(period, std::move(coef));
 }
@@ -309,9 +332,26 @@ TrackingController::~TrackingController() { jk_data_destroy(data_); }
 
 int TrackingController::effort(double t, const double *q, const double *qd, double *tau) {
   traj_.eval(t, qdes_.data(), qddes_.data(), qdddes_.data());
+  // mimic followers: the desired state follows the masters' references (a
+  // follower's own row is ignored); the couplings are linear, so the
+  // acceleration follows like the velocity
+  jk_mimic_q(&m_, qdes_.data());
+  jk_mimic_v(&m_, qddes_.data());
+  jk_mimic_v(&m_, qdddes_.data());
   const int rc = jk_rnea(&m_, data_, qdes_.data(), qddes_.data(), qdddes_.data(), nullptr, tau);
   if (rc != JK_OK) return rc;
-  for (int k = 0; k < m_.nv; k++) tau[k] += kp_[k] * (qdes_[k] - q[k]) + kd_[k] * (qddes_[k] - qd[k]);
+  // full-tree efforts -> the generalized force of each independent coordinate
+  // at its master (a no-op without mimic joints); the followers' entries are
+  // zeroed below, so applying tau as given puts exactly that force on each
+  // independent coordinate
+  jk_mimic_fold(&m_, tau);
+  for (int k = 0; k < m_.nv; k++) {
+    if (m_.nmimic && m_.body_mimic[m_.dof_body[k]] >= 0) {
+      tau[k] = 0.0;  // followers are not commanded
+      continue;
+    }
+    tau[k] += kp_[k] * (qdes_[k] - q[k]) + kd_[k] * (qddes_[k] - qd[k]);
+  }
   return JK_OK;
 }
 

@@ -43,6 +43,33 @@
 // penetrating), so the moment is exactly that of the forces applied to the
 // link.
 //
+// Mimic joints (URDF <mimic>, include/jk/model.h body_mimic). Every moving
+// joint keeps its coordinate in q, qd and tau; a follower's position is
+// multiplier * q_master + offset, its velocity (and acceleration) multiplier
+// times the master's; the independent joints are the generalized coordinates.
+// - State: every state the simulation holds satisfies the couplings. The
+//   constructor and set_state overwrite the followers' entries of q and qd
+//   from their masters (jk_mimic_q, jk_mimic_v): a follower's own initial
+//   value is ignored. jk_rk4 keeps the couplings up to rounding; step()
+//   re-imposes them exactly after every sub-step (simulation.cpp says why).
+// - Efforts: tau acts at every joint as given. An effort at a follower acts
+//   on its master by virtual work, as through a real linkage: the master's
+//   coordinate feels the folded generalized force
+//     Q_master = tau_master + sum over its followers of multiplier * tau_follower
+//   (jk_mimic_fold; jk_aba folds it). So tau at a follower alone moves the
+//   system exactly as multiplier * tau at its master alone would.
+// - The tracking controller commands the independent joints only: followers
+//   get 0, their gains and their reference rows are ignored (the desired
+//   state is made consistent with the couplings from the masters'
+//   references), and the inverse-dynamics feed-forward is folded onto the
+//   masters (TrackingController below). Its efforts are therefore their own
+//   folded generalized forces.
+// - Inverse dynamics of a simulated mimic motion, as the kinetics node
+//   reports it (full-tree RNEA, then jk_mimic_fold), gives at each master the
+//   folded applied effort, Q_master above; at a follower it gives what the
+//   follower's joint transmits about its axis (the linkage's constraint
+//   effort), not the effort applied there.
+//
 // Nothing allocates after construction.
 #ifndef JK_SIM_SIMULATION_H
 #define JK_SIM_SIMULATION_H
@@ -95,7 +122,9 @@ struct SimConfig {
 class Simulation {
  public:
   // Takes the model (any jk_model; its gravity is overwritten by cfg's).
-  // The state starts at the neutral configuration at rest. Throws ConfigError.
+  // The state starts at the neutral configuration at rest (followers of
+  // mimic joints at their offsets: the coupling of the masters' zeros).
+  // Throws ConfigError.
   Simulation(ModelPtr model, const SimConfig &cfg);
   ~Simulation();
   Simulation(const Simulation &) = delete;
@@ -105,11 +134,14 @@ class Simulation {
   const SimConfig &config() const { return cfg_; }
 
   // Sets q (nq) and qd (nv); throws ConfigError("initial state: ...") on NaN
-  // or Inf. Does not change the time.
+  // or Inf. The followers of mimic joints are then set from their masters
+  // (their given entries are ignored). Does not change the time.
   void set_state(const double *q, const double *qd);
   // Advances by dt with tau (nv, N*m or N) held. Returns JK_OK, or the core's
   // error code (non-finite tau, singular inertia); then the state is unchanged
-  // and error() says why. Allocation-free.
+  // and error() says why. Allocation-free. An effort at a mimic follower acts
+  // on its master by virtual work (header); tau is applied as given, at every
+  // joint.
   int step(const double *tau);
 
   const double *q() const { return q_.data(); }
@@ -152,7 +184,10 @@ class Simulation {
 class Trajectory {
  public:
   // Reads the CSV and maps its rows to the model's velocity coordinates: every
-  // coordinate must have a row (1-dof joints only, so nq = nv). Throws
+  // independent coordinate must have a row (1-dof joints only, so nq = nv).
+  // A mimic follower's row is optional (read and checked like the others, but
+  // TrackingController ignores it: its reference follows the master's); a
+  // missing one is the constant 0. Throws
   // ConfigError("trajectory FILE:LINE: ...").
   static Trajectory load(const std::string &path, const jk_model &m);
   // Direct construction: coef[dof] = {c0, c1, s1, c2, s2, ...}, period T (s).
@@ -173,10 +208,19 @@ class Trajectory {
 //   tau = RNEA(q_d, qd_d, qdd_d) + kp (q_d - q) + kd (qd_d - qd),
 // without the contact wrench (the controller does not know the ground, so the
 // PD terms and the ground share the load in stance).
+// With mimic joints: the desired state is the trajectory's, with the
+// followers' entries replaced by the couplings of their masters' references
+// (jk_mimic_q, jk_mimic_v; a follower's own row is ignored); the
+// feed-forward is the full-tree RNEA folded onto the masters (jk_mimic_fold:
+// the generalized force of each independent coordinate, exactly what the
+// constrained dynamics need for qdd_d); PD acts on the independent joints;
+// every follower's effort is 0 (its kp and kd are ignored). Applied as
+// given, these efforts are their own folded generalized forces.
 class TrackingController {
  public:
-  // kp (N*m/rad), kd (N*m s/rad) per velocity coordinate, finite and >= 0;
-  // the model is only read and must outlive the controller. Throws ConfigError.
+  // kp (N*m/rad), kd (N*m s/rad) per velocity coordinate, finite and >= 0
+  // (a mimic follower's entries are ignored); the model is only read and must
+  // outlive the controller. Throws ConfigError.
   TrackingController(const jk_model &m, Trajectory traj, std::vector<double> kp,
                      std::vector<double> kd);
   ~TrackingController();

@@ -13,12 +13,26 @@
 //
 // Efforts come from the built-in tracking controller (controller:
 // trajectory) or from effort_command (controller: topic; sensor_msgs/
-// JointState with every joint named once and finite efforts, held until
-// replaced). A command that is missing, older than command_timeout (wall
-// clock) or rejected (unknown or missing joint, non-finite effort) is
-// replaced by ZERO effort, with a warning at most once a second: the model
-// then moves passively under gravity and contact, it is never driven by a
-// stale or broken command.
+// JointState with every independent joint named once and finite efforts,
+// held until replaced). A command that is missing, older than
+// command_timeout (wall clock) or rejected (unknown or missing joint,
+// non-finite effort) is replaced by ZERO effort, with a warning at most
+// once a second: the model then moves passively under gravity and contact,
+// it is never driven by a stale or broken command.
+//
+// Mimic joints (URDF <mimic>; simulation.h says what the simulation does
+// with them): every joint is published, followers at the coupling of their
+// masters. The trajectory controller commands the independent joints only
+// (followers get 0; their kp, kd, trajectory rows and initial_positions are
+// ignored, and need not be given); effort_command must name every
+// independent joint, and may name followers, whose efforts are applied as
+// given (a follower not named gets 0). true_efforts reports the effort
+// applied at each joint, as given: the master's coordinate feels the folded
+// generalized force tau_master + sum of multiplier * tau_follower
+// (jk_mimic_fold), which is what joint_kinetics_node's inverse dynamics
+// report at the master (with the trajectory controller, whose followers get
+// 0, the master's true effort itself). Adapter warnings (URDF problems that
+// do not stop the model) go to ROS_WARN.
 //
 // Allocation: the simulation step and the filling of the preallocated
 // messages allocate nothing; roscpp's publish serialises each message into a
@@ -108,14 +122,20 @@ class SimulatorNode {
  public:
   SimulatorNode(ros::NodeHandle nh, ros::NodeHandle pnh) : nh_(nh), pnh_(pnh) {
     jk::ModelPtr model;
+    jk::UrdfOptions opts;
+    opts.warn = [](const std::string &w) { ROS_WARN("jk_simulator: robot_description: %s", w.c_str()); };
     try {
-      model = jk::model_from_urdf_string(read_robot_description(nh_));
+      model = jk::model_from_urdf_string(read_robot_description(nh_), opts);
     } catch (const jk::UrdfError &e) {
       throw std::runtime_error(std::string("robot_description: ") + e.what());
     }
     const jk_model &m = *model;
     if (m.nq != m.nv) throw ConfigError("robot_description: only 1-dof joints are simulated (nq != nv)");
-    for (int k = 0; k < m.nv; k++) names_.push_back(m.body_jntname[m.dof_body[k]]);
+    for (int k = 0; k < m.nv; k++) {
+      names_.push_back(m.body_jntname[m.dof_body[k]]);
+      follower_.push_back(m.body_mimic[m.dof_body[k]] >= 0);
+      if (!follower_.back()) independent_.push_back(names_.back());
+    }
     root_ = m.link_name[m.body_link[0]];
 
     rate_ = param_double(pnh_, "rate_hz", 1000.0);
@@ -162,8 +182,9 @@ class SimulatorNode {
       if (!pnh_.getParam("trajectory", path)) throw ConfigError(pnh_.resolveName("trajectory") + ": not set (a file path)");
       jk::sim::Trajectory traj = jk::sim::Trajectory::load(path, m);
       traj.eval(0.0, q0.data(), qd0.data(), nullptr);  // start on the trajectory
-      ctrl_.reset(new jk::sim::TrackingController(m, traj, per_joint(pnh_, "kp", m, names_, true),
-                                                   per_joint(pnh_, "kd", m, names_, true)));
+      // gains for the independent joints (a follower's is ignored)
+      ctrl_.reset(new jk::sim::TrackingController(m, traj, per_joint(pnh_, "kp", m, independent_, true),
+                                                   per_joint(pnh_, "kd", m, independent_, true)));
     } else if (controller == "topic") {
       command_timeout_ = param_double(pnh_, "command_timeout", 0.05);
       if (!std::isfinite(command_timeout_) || command_timeout_ <= 0)
@@ -180,7 +201,7 @@ class SimulatorNode {
     } catch (const ConfigError &e) {
       throw ConfigError(pnh_.resolveName("") + "/" + e.what());
     }
-    sim_->set_state(q0.data(), qd0.data());
+    sim_->set_state(q0.data(), qd0.data());  // followers from their masters
     tau_.assign(sim_->model().nv, 0.0);
 
     for (sensor_msgs::JointState *msg : {&states_msg_, &truth_msg_}) {
@@ -198,9 +219,10 @@ class SimulatorNode {
       broadcast_plate();
     }
     total_steps_ = duration_ > 0 ? std::lround(duration_ * rate_) : 0;
-    ROS_INFO("jk_simulator: %d joints, %g Hz x %d sub-steps, controller %s, contact %s%s, duration %g s",
-             sim_->model().nv, rate_, cfg.substeps, controller.c_str(), c.link.empty() ? "off" : "on link ",
-             c.link.c_str(), duration_);
+    ROS_INFO("jk_simulator: %d joints (%d following another by <mimic>), %g Hz x %d sub-steps, controller %s, "
+             "contact %s%s, duration %g s",
+             sim_->model().nv, sim_->model().nmimic, rate_, cfg.substeps, controller.c_str(),
+             c.link.empty() ? "off" : "on link ", c.link.c_str(), duration_);
     timer_ = nh_.createSteadyTimer(ros::WallDuration(1.0 / rate_), &SimulatorNode::tick, this, false, false);
     start_timer_ = nh_.createSteadyTimer(ros::WallDuration(std::max(start_delay_, 1e-3)), &SimulatorNode::begin,
                                          this, true);
@@ -236,6 +258,7 @@ class SimulatorNode {
     const char *problem = nullptr;
     std::string joint;
     std::fill(seen_.begin(), seen_.end(), 0);
+    std::fill(command_.begin(), command_.end(), 0.0);  // followers not named: 0
     if (msg->effort.size() != msg->name.size()) problem = "effort and name lengths differ";
     for (size_t i = 0; !problem && i < msg->name.size(); i++) {
       const int k = jk_model_joint(&sim_->model(), msg->name[i].c_str());
@@ -246,7 +269,7 @@ class SimulatorNode {
       else command_[sim_->model().body_dofadr[k]] = msg->effort[i];
     }
     for (int k = 0; !problem && k < sim_->model().nv; k++)
-      if (!seen_[k]) {
+      if (!seen_[k] && !follower_[k]) {
         problem = "no effort for joint";
         joint = names_[k];
       }
@@ -293,7 +316,7 @@ class SimulatorNode {
     for (int j = 0; j < n; j++) {
       states_msg_.position[j] = truth_msg_.position[j] = sim_->q()[j];
       states_msg_.velocity[j] = truth_msg_.velocity[j] = sim_->qd()[j];
-      truth_msg_.effort[j] = tau_[j];
+      truth_msg_.effort[j] = tau_[j];  // as applied at joint j (header: the fold)
     }
     states_pub_.publish(states_msg_);
     truth_pub_.publish(truth_msg_);
@@ -338,7 +361,8 @@ class SimulatorNode {
 
  private:
   ros::NodeHandle nh_, pnh_;
-  std::vector<std::string> names_;
+  std::vector<std::string> names_, independent_;  // every joint; those not following another
+  std::vector<char> follower_;                     // per velocity coordinate: a mimic follower
   std::string root_, plate_frame_;
   double rate_ = 1000.0, duration_ = 0.0, start_delay_ = 0.0, command_timeout_ = 0.05;
   std::unique_ptr<jk::sim::Simulation> sim_;
