@@ -55,6 +55,18 @@ target_include_directories(jk_bench PRIVATE src/tools ${orocos_kdl_INCLUDE_DIRS}
 target_link_libraries(jk_bench jk_adapter ${orocos_kdl_LIBRARIES} ${catkin_LIBRARIES})
 target_compile_options(jk_bench PRIVATE -Wall -Wextra)
 target_compile_definitions(jk_bench PRIVATE JK_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/urdf")
+# MuJoCo (Debian libmujoco-dev) for the mj_* lines, optional. Not through
+# find_package(mujoco): Debian's mujoco::mujoco lists /usr/include/libqhull_r/,
+# which no package installs, and CMake rejects the target.
+find_path(JK_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(JK_MUJOCO_LIBRARY mujoco)
+if(JK_MUJOCO_INCLUDE_DIR AND JK_MUJOCO_LIBRARY)
+  target_include_directories(jk_bench PRIVATE ${JK_MUJOCO_INCLUDE_DIR})
+  target_link_libraries(jk_bench ${JK_MUJOCO_LIBRARY})
+  target_compile_definitions(jk_bench PRIVATE JK_HAVE_MUJOCO=1)
+else()
+  message(WARNING "MuJoCo (libmujoco-dev, scripts/deps.sh) not found: jk_bench without mj_* lines")
+endif()
 
 # tests: plain GoogleTest under ctest (catkin's run_tests exits 0 on failure)
 if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
