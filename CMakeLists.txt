@@ -16,6 +16,13 @@ if(JK_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
+# libFuzzer harnesses (clang): fuzz_<surface>, test/fuzz; sets the
+# instrumentation for the whole build dir, so it comes before every target
+option(JK_FUZZ "Build the libFuzzer harnesses test/fuzz (CC=clang-14 CXX=clang++-14)" OFF)
+if(JK_FUZZ)
+  include(test/fuzz/fuzz.cmake)
+endif()
+
 # the message packages add headers only, so the adapter and the tools still
 # link just urdf and kdl_parser; the node finds roscpp & co. in src/node/node.cmake
 find_package(catkin REQUIRED COMPONENTS urdf kdl_parser

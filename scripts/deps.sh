@@ -22,6 +22,8 @@ packages=(
   python3-visualization-msgs python3-diagnostic-msgs python3-tf2-ros
   # MuJoCo 2.2.2, timed beside our core by jk_bench (mj_* lines)
   libmujoco-dev
+  # libFuzzer harnesses (test/fuzz): clang with its sanitizer runtimes
+  clang-14 libclang-rt-14-dev
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -1,0 +1,1 @@
+<robot name="tiny"><link name="only"/></robot>
