@@ -10,20 +10,13 @@
 #include <string>
 #include <vector>
 
-extern "C" {
 #include "jk/dynamics.h"
-}
+#include "joint_kinetics/urdf_model.h"
 
 namespace jkt {
 
-struct ModelDeleter {
-  void operator()(jk_model *m) const { jk_model_destroy(m); }
-};
-struct DataDeleter {
-  void operator()(jk_data *d) const { jk_data_destroy(d); }
-};
-using Model = std::unique_ptr<jk_model, ModelDeleter>;
-using Data = std::unique_ptr<jk_data, DataDeleter>;
+using Model = jk::ModelPtr;
+using Data = jk::DataPtr;
 
 // The primer's planar two-link system (section 3.1): link i of length l_i,
 // centre of mass at r_i from its proximal joint, mass m_i, central inertia
@@ -69,14 +62,8 @@ inline Model make_two_link(const TwoLink &p) {
 
 inline void random_rotation(std::mt19937 &rng, double R[9]) {
   std::normal_distribution<double> n(0, 1);
-  double q[4] = {n(rng), n(rng), n(rng), n(rng)};
-  double s = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  for (double &x : q) x /= s;
-  double x = q[0], y = q[1], z = q[2], w = q[3];
-  double M[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w),     2 * (x * z + y * w),
-                 2 * (x * y + z * w),     1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                 2 * (x * z - y * w),     2 * (y * z + x * w),     1 - 2 * (x * x + y * y)};
-  for (int k = 0; k < 9; k++) R[k] = M[k];
+  const double q[4] = {n(rng), n(rng), n(rng), n(rng)};
+  jk_quat_to_rot(R, q);  // normalises
 }
 
 // Random full inertia about the com: random principal moments obeying the

@@ -38,36 +38,47 @@ TEST(Alloc, ComputeFunctionsDoNotAllocate) {
   std::vector<double> sig(64, 1.0), filt(64), work(JK_FILTFILT_WORK(64)), tt(64), dx(64);
   for (int k = 0; k < 64; k++) tt[k] = 0.01 * k;
 
+  // every call's return code is checked (counted after the loop, so that
+  // gtest's own bookkeeping allocates nothing while counting): a call that
+  // returned early would allocate nothing and prove nothing
+  std::vector<double> in(nv), vel(nv), grav(nv), ext(nv);
+  int bad_rc = 0, ok = 0;
+  const auto check = [&](int rc) { rc == JK_OK ? ok++ : bad_rc++; };
   g_allocs = 0;
   g_counting = true;
   for (int rep = 0; rep < 3; rep++) {
-    jk_kinematics(M, D, q.data());
-    jk_rnea(M, D, q.data(), qd.data(), qdd.data(), fext.data(), tau.data());
-    jk_segment_power(M, D, prox.data(), dist.data());
+    check(jk_kinematics(M, D, q.data()));
+    check(jk_rnea(M, D, q.data(), qd.data(), qdd.data(), fext.data(), tau.data()));
+    check(jk_effort_split(M, D, q.data(), qd.data(), qdd.data(), fext.data(), tau.data(), in.data(), vel.data(),
+                          grav.data(), ext.data()));
+    check(jk_segment_power(M, D, prox.data(), dist.data()));
     jk_joint_power(M, tau.data(), qd.data(), power.data());
-    jk_gravity(M, D, q.data(), tau.data());
-    jk_coriolis(M, D, q.data(), qd.data(), tau.data());
-    jk_coriolis_matrix(M, D, q.data(), qd.data(), Cm.data());
-    jk_crba(M, D, q.data());
-    jk_factor(M, D);
+    check(jk_gravity(M, D, q.data(), tau.data()));
+    check(jk_coriolis(M, D, q.data(), qd.data(), tau.data()));
+    check(jk_coriolis_matrix(M, D, q.data(), qd.data(), Cm.data()));
+    check(jk_crba(M, D, q.data()));
+    check(jk_factor(M, D));
     jk_solve(M, D, tau.data());
-    jk_aba(M, D, q.data(), qd.data(), tau.data(), fext.data(), qdd.data());
-    jk_induced(M, D, q.data(), qd.data(), tau.data(), 1, &wb, wf, out.data());
-    jk_energy(M, D, q.data(), qd.data(), &ke, &pe);
-    jk_wrench_world(M, D, 1, wf, wf + 3, nullptr, fb);
-    jk_wrench_link(M, 0, wf, fb);
+    check(jk_aba(M, D, q.data(), qd.data(), tau.data(), fext.data(), qdd.data()));
+    check(jk_induced(M, D, q.data(), qd.data(), tau.data(), 1, &wb, wf, out.data()));
+    check(jk_energy(M, D, q.data(), qd.data(), &ke, &pe));
+    check(jk_wrench_world(M, D, 1, wf, wf + 3, nullptr, fb));
+    check(jk_wrench_link(M, 0, wf, fb));
     jk_link_pose(M, D, 1, R, p);
     jk_integrate_q(M, q.data(), qd.data(), 1e-3, q2.data());
-    jk_rk4(M, D, q.data(), qd.data(), tau.data(), fext.data(), 1e-3, q2.data(), qd.data());
-    jk_rnea(M, D, bad.data(), qd.data(), qdd.data(), nullptr, tau.data());  // the error path too
+    check(jk_rk4(M, D, q.data(), qd.data(), tau.data(), fext.data(), 1e-3, q2.data(), qd.data()));
+    const int rc_bad = jk_rnea(M, D, bad.data(), qd.data(), qdd.data(), nullptr, tau.data());  // the error path too
+    if (rc_bad == JK_OK) bad_rc++;
     jk_butter_reset(&bw, &st, 1.0);
     jk_butter_step(&bw, &st, 2.0);
-    jk_filtfilt(&bw, sig.data(), 64, filt.data(), work.data());
-    jk_diff(tt.data(), sig.data(), 64, dx.data());
-    jk_diff2(tt.data(), sig.data(), 64, dx.data());
+    check(jk_filtfilt(&bw, sig.data(), 64, filt.data(), work.data()));
+    check(jk_diff(tt.data(), sig.data(), 64, dx.data()));
+    check(jk_diff2(tt.data(), sig.data(), 64, dx.data()));
   }
   g_counting = false;
   EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_EQ(bad_rc, 0) << "a counted call failed (or the bad q was accepted): " << D->error;
+  EXPECT_EQ(ok, 3 * 18);
   EXPECT_NE(std::string(D->error), "");  // the error path ran
 }
 

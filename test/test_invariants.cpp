@@ -5,6 +5,8 @@
 // against its prismatic-prismatic-revolute equivalent, and RK4 energy drift.
 #include "jk_test_util.h"
 
+#include <algorithm>
+
 namespace {
 
 // All types: revolute, prismatic, planar, floating, fixed.
@@ -75,6 +77,47 @@ TEST(Invariants, MassMatrixCoriolisGravitySumToRnea) {
       for (int j = 0; j < nv; j++) s += c.d->M[i * nv + j] * x[j];
       EXPECT_NEAR(s, c.qdd[i], 1e-9 * scale(c.qdd));
     }
+  }
+}
+
+// jk_effort_split's parts against the separate algorithms: inertial = M qdd
+// (CRBA), velocity = jk_coriolis, gravity = jk_gravity, external =
+// jk_rnea(q, 0, 0, fext) - G; tau = jk_rnea, and the parts sum to it.
+TEST(Invariants, EffortSplitPartsAreMqddCGAndTheWrenches) {
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 200; trial++) {
+    Case c = make_case(rng, trial);
+    const jk_model *m = c.m.get();
+    jk_data *d = c.d.get();
+    const int nv = m->nv;
+    std::vector<double> fext = jkt::random_vec(rng, 6 * m->nbody, 5.0);
+    std::vector<double> tau(nv), in(nv), vel(nv), grav(nv), ext(nv), want(nv), G(nv), C(nv), E(nv), zero(nv, 0.0);
+    ASSERT_EQ(jk_effort_split(m, d, c.q.data(), c.qd.data(), c.qdd.data(), fext.data(), tau.data(), in.data(),
+                              vel.data(), grav.data(), ext.data()),
+              JK_OK)
+        << d->error;
+    const std::vector<double> f(d->f, d->f + 6 * m->nbody);
+    ASSERT_EQ(jk_rnea(m, d, c.q.data(), c.qd.data(), c.qdd.data(), fext.data(), want.data()), JK_OK);
+    EXPECT_EQ(std::vector<double>(d->f, d->f + 6 * m->nbody), f);  // the same reactions
+    ASSERT_EQ(jk_gravity(m, d, c.q.data(), G.data()), JK_OK);
+    ASSERT_EQ(jk_coriolis(m, d, c.q.data(), c.qd.data(), C.data()), JK_OK);
+    ASSERT_EQ(jk_rnea(m, d, c.q.data(), zero.data(), zero.data(), fext.data(), E.data()), JK_OK);
+    ASSERT_EQ(jk_crba(m, d, c.q.data()), JK_OK);
+    const double tol = 1e-9 * std::max({scale(want), scale(E), scale(G)});
+    for (int i = 0; i < nv; i++) {
+      double Mqdd = 0;
+      for (int j = 0; j < nv; j++) Mqdd += d->M[i * nv + j] * c.qdd[j];
+      EXPECT_EQ(tau[i], want[i]);
+      EXPECT_NEAR(in[i], Mqdd, tol) << "trial " << trial;
+      EXPECT_NEAR(vel[i], C[i], tol);
+      EXPECT_EQ(grav[i], G[i]);
+      EXPECT_NEAR(ext[i], E[i] - G[i], tol);
+      EXPECT_NEAR(in[i] + vel[i] + grav[i] + ext[i], tau[i], tol);
+    }
+    // parts may be left out
+    ASSERT_EQ(jk_effort_split(m, d, c.q.data(), c.qd.data(), c.qdd.data(), nullptr, tau.data(), nullptr,
+                              nullptr, nullptr, nullptr),
+              JK_OK);
   }
 }
 

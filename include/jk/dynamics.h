@@ -30,21 +30,30 @@ int jk_kinematics(const jk_model *m, jk_data *d, const double *q);
  * Also leaves d->v, d->a and d->f (joint reaction wrenches). fext in body
  * coordinates does not depend on the world poses: build it with
  * jk_wrench_world after jk_kinematics at the same q. */
-int jk_rnea(const jk_model *m, jk_data *d, const double *q, const double *qd,
-            const double *qdd, const double *fext, double *tau);
+int jk_rnea(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *qdd,
+            const double *fext, double *tau);
+
+/* The parts of the inverse dynamics (the primer's tau = M qdd + C + G, plus
+ * the external wrenches), from one kinematics pass: tau as jk_rnea (and its
+ * d->v, d->a, d->f), inertial = M(q) qdd, velocity = C(q, qd), gravity =
+ * G(q), external = -J^T fext (the effort the wrenches take off the joints).
+ * tau = inertial + velocity + gravity + external up to rounding. Each part
+ * (nv) may be NULL (not computed); qd, qdd, fext may be NULL (zero). */
+int jk_effort_split(const jk_model *m, jk_data *d, const double *q, const double *qd,
+                    const double *qdd, const double *fext, double *tau, double *inertial,
+                    double *velocity, double *gravity, double *external);
 
 /* Gravity vector G(q) (nv): effort that holds the model still. */
 int jk_gravity(const jk_model *m, jk_data *d, const double *q, double *g);
 
 /* Coriolis/centrifugal vector C(q, qd) (nv), gravity and qdd excluded. */
-int jk_coriolis(const jk_model *m, jk_data *d, const double *q,
-                const double *qd, double *c);
+int jk_coriolis(const jk_model *m, jk_data *d, const double *q, const double *qd, double *c);
 
 /* Coriolis matrix Cm (nv x nv, row-major) with Cm qd = C(q, qd) and
  * dM/dt - 2 Cm skew-symmetric (Christoffel-consistent factorisation,
- * Echeandia & Wensing 2021). Uses d->scratch. */
-int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q,
-                       const double *qd, double *Cm);
+ * Echeandia & Wensing 2021). */
+int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const double *qd,
+                       double *Cm);
 
 /* Composite rigid body algorithm: joint-space mass matrix into d->M
  * (RBDA Table 6.2). */
@@ -80,8 +89,8 @@ void jk_mimic_fold(const jk_model *m, double *tau);
  * for a coupling across the tree) the constrained dynamics by CRBA and
  * jk_solve instead: qdd = G (G^T M G)^-1 G^T (tau - C - G(q) + J^T f);
  * q and qd must satisfy the couplings. */
-int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
-           const double *tau, const double *fext, double *qdd);
+int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
+           const double *fext, double *qdd);
 
 /* Induced accelerations (the primer's qdd = M^-1 tau - M^-1 C - M^-1 G, split
  * further): out is nv x (nv + 2 + nw), stored column by column (column k is
@@ -92,60 +101,51 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
  *   column nv+2+w:   external wrench w (M^-1 J^T f), w < nw.
  * The columns sum to the ABA qdd. Wrench w acts on body w_body[w] with the
  * spatial force w_f + 6*w (body coords, as fext). Leaves M and L in d. */
-int jk_induced(const jk_model *m, jk_data *d, const double *q,
-               const double *qd, const double *tau, int nw, const int *w_body,
-               const double *w_f, double *out);
+int jk_induced(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
+               int nw, const int *w_body, const double *w_f, double *out);
 
 /* Kinetic and potential energy (J) at q, qd. PE = -sum m_i g . c_i with the
  * world origin as reference. Either output may be NULL. */
-int jk_energy(const jk_model *m, jk_data *d, const double *q, const double *qd,
-              double *kinetic, double *potential);
+int jk_energy(const jk_model *m, jk_data *d, const double *q, const double *qd, double *kinetic,
+              double *potential);
 
 /* Joint power tau[k] * qd[k] (W) for every velocity coordinate. */
-void jk_joint_power(const jk_model *m, const double *tau, const double *qd,
-                    double *power);
+void jk_joint_power(const jk_model *m, const double *tau, const double *qd, double *power);
 
 /* Segment powers at the joints, after jk_rnea (uses d->f, d->v): for joint i,
  * proximal[i] = power flowing into body i through its proximal end,
  * f_i . v_i, and distal[i] = power flowing into the parent at its distal end,
  * -f_i . (X_i v_parent). proximal[i] + distal[i] = joint power of joint i
  * (summed over its coordinates). Arrays (nbody); entry 0 is 0. */
-int jk_segment_power(const jk_model *m, const jk_data *d, double *proximal,
-                     double *distal);
+int jk_segment_power(const jk_model *m, const jk_data *d, double *proximal, double *distal);
 
 /* Spatial force in body coords (about the body origin) of a wrench given in
  * the world frame: force (N) acting at world point (m) plus free moment
  * (N*m). point and moment may be NULL (origin of body / zero). Needs
  * jk_kinematics at the current q. */
-int jk_wrench_world(const jk_model *m, const jk_data *d, int body,
-                    const double force[3], const double point[3],
-                    const double moment[3], double f_body[6]);
+int jk_wrench_world(const jk_model *m, const jk_data *d, int body, const double force[3],
+                    const double point[3], const double moment[3], double f_body[6]);
 
 /* The spatial force [n; f] given in a frame B, about B's origin, expressed in
  * frame A about A's origin, where B has rotation R (B axes in A, row-major)
  * and origin p in A: f_A = R f, n_A = R n + p x f_A. f_B and f_A may alias. */
-void jk_wrench_to_parent(const double R[9], const double p[3], const double f_B[6],
-                         double f_A[6]);
+void jk_wrench_to_parent(const double R[9], const double p[3], const double f_B[6], double f_A[6]);
 
 /* Spatial force in coords of link's body of a wrench [n; f] expressed in the
  * link frame about the link origin. Position-independent. */
-int jk_wrench_link(const jk_model *m, int link, const double f_link[6],
-                   double f_body[6]);
+int jk_wrench_link(const jk_model *m, int link, const double f_link[6], double f_body[6]);
 
 /* Pose of a link in the world after jk_kinematics: rot (9), pos (3). */
-void jk_link_pose(const jk_model *m, const jk_data *d, int link, double rot[9],
-                  double pos[3]);
+void jk_link_pose(const jk_model *m, const jk_data *d, int link, double rot[9], double pos[3]);
 
 /* q_out = q (+) v * dt: adds on the configuration manifold (quaternions of
  * floating joints are moved along the exponential map and stay unit). */
-void jk_integrate_q(const jk_model *m, const double *q, const double *v,
-                    double dt, double *q_out);
+void jk_integrate_q(const jk_model *m, const double *q, const double *v, double dt, double *q_out);
 
 /* One classical Runge-Kutta 4 step of the forward dynamics (ABA) with tau
  * and fext held constant over the step. q, qd -> q_out, qd_out (may alias). */
-int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd,
-           const double *tau, const double *fext, double dt, double *q_out,
-           double *qd_out);
+int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
+           const double *fext, double dt, double *q_out, double *qd_out);
 
 #ifdef __cplusplus
 }

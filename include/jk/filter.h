@@ -47,11 +47,11 @@ typedef struct jk_biquad {
 /* A designed low-pass filter: H(z) = product of sec[0 .. nsec-1]. Each section
  * has unit gain at DC. Read-only after design. */
 typedef struct jk_butter {
-  int order;          /* 1..JK_BUTTER_MAX_ORDER */
-  int nsec;           /* (order + 1) / 2 */
-  double sample_hz;   /* sampling rate fs, Hz */
-  double cutoff_hz;   /* -3 dB frequency of ONE pass of this filter, Hz (for a
-                         zero-lag design this is the corrected, higher one) */
+  int order;                             /* 1..JK_BUTTER_MAX_ORDER */
+  int nsec;                              /* (order + 1) / 2 */
+  double sample_hz;                      /* sampling rate fs, Hz */
+  double cutoff_hz;                      /* -3 dB frequency of ONE pass of this filter, Hz (for a
+                                            zero-lag design this is the corrected, higher one) */
   jk_biquad sec[JK_BUTTER_MAX_SECTIONS]; /* first-order section first (odd
                          orders), then pole pairs from most to least damped */
 } jk_butter;
@@ -63,8 +63,7 @@ typedef struct jk_butter {
  * 1..JK_BUTTER_MAX_ORDER, sample_hz is not finite and > 0, or cutoff_hz is not
  * finite, >= JK_BUTTER_MIN_RATIO sample_hz and < sample_hz / 2 (Nyquist).
  * *f is unchanged on error. */
-int jk_butter_lowpass(jk_butter *f, int order, double cutoff_hz,
-                      double sample_hz);
+int jk_butter_lowpass(jk_butter *f, int order, double cutoff_hz, double sample_hz);
 
 /* Designs the filter to be run forward and backward (jk_filtfilt) so that the
  * COMBINED zero-lag response is -3 dB at cutoff_hz, which is what
@@ -77,8 +76,7 @@ int jk_butter_lowpass(jk_butter *f, int order, double cutoff_hz,
  * = 0.802 is Winter's correction; this is its generalisation to any order,
  * exact for the digital filter (the tangent is the bilinear prewarping).
  * f->cutoff_hz holds fc'. Same arguments and errors as jk_butter_lowpass. */
-int jk_butter_lowpass_zerolag(jk_butter *f, int order, double cutoff_hz,
-                              double sample_hz);
+int jk_butter_lowpass_zerolag(jk_butter *f, int order, double cutoff_hz, double sample_hz);
 
 /* Per-channel state of a causal filter: the signal relative to an offset
  * (which makes a constant input pass exactly) and two transposed direct-form
@@ -130,8 +128,7 @@ double jk_butter_step(const jk_butter *f, jk_butter_state *state, double x);
  * JK_E_SIZE if n < 2 or n + 2 JK_FILTFILT_MAX_PAD exceeds INT_MAX;
  * JK_E_NONFINITE if x holds NaN or Inf, or values so large (near DBL_MAX)
  * that filtering overflows. On error y is unchanged. */
-int jk_filtfilt(const jk_butter *f, const double *x, int n, double *y,
-                double *work);
+int jk_filtfilt(const jk_butter *f, const double *x, int n, double *y, double *work);
 
 /* First derivative dx (n) of samples x (n) at strictly increasing times t (n),
  * second-order accurate for any spacing: inside, the slope at t[i] of the
@@ -174,9 +171,9 @@ int jk_diff2(const double *t, const double *x, int n, double *ddx);
  * gives 0.71 s / h but lags one sample); the gain at Nyquist is 4 / h, so
  * low-pass x first (jk_butter_step). */
 typedef struct jk_causal_diff {
-  double h;   /* sample interval, s */
-  double x1;  /* previous sample x_{k-1} */
-  double x2;  /* the one before, x_{k-2} */
+  double h;  /* sample interval, s */
+  double x1; /* previous sample x_{k-1} */
+  double x2; /* the one before, x_{k-2} */
 } jk_causal_diff;
 
 /* Sets the interval h (s, finite, > 0) and the history to a signal that has
@@ -199,9 +196,9 @@ double jk_causal_diff_step(jk_causal_diff *d, double x);
  * formula, low by h^2 x'''/3. Steps are passed as differences (s, computed exactly from
  * integer stamps) so that large absolute times lose no precision. */
 typedef struct jk_causal_vdiff {
-  double x1;  /* previous sample x_{k-1} */
-  double x2;  /* the one before, x_{k-2} */
-  double h2;  /* step from x_{k-2} to x_{k-1}, s; 0 right after a reset */
+  double x1; /* previous sample x_{k-1} */
+  double x2; /* the one before, x_{k-2} */
+  double h2; /* step from x_{k-2} to x_{k-1}, s; 0 right after a reset */
 } jk_causal_vdiff;
 
 /* Sets the history to a signal that has been constant at x0, so the first

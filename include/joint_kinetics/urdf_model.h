@@ -66,6 +66,10 @@ struct ModelDeleter {
   void operator()(jk_model *m) const { jk_model_destroy(m); }
 };
 using ModelPtr = std::unique_ptr<jk_model, ModelDeleter>;
+struct DataDeleter {
+  void operator()(jk_data *d) const { jk_data_destroy(d); }
+};
+using DataPtr = std::unique_ptr<jk_data, DataDeleter>;
 
 // Builds the model. Gravity is the core default (0, 0, -9.81) m/s^2 in the
 // world frame; change it with jk_model_set_gravity. Throws UrdfError.

@@ -11,8 +11,8 @@ endif()
 option(JK_WERROR "Treat warnings as errors in the C core" OFF)
 
 add_library(jk_core STATIC
-  model.c kinematics.c rnea.c crba.c aba.c coriolis.c induced.c energy.c
-  integrate.c filter.c mimic.c)
+  errors.c rotation.c builder.c model.c data.c kinematics.c rnea.c crba.c aba.c
+  coriolis.c induced.c energy.c integrate.c filter.c mimic.c)
 target_include_directories(jk_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../../include)
 set_target_properties(jk_core PROPERTIES
   C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF

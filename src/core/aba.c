@@ -44,9 +44,8 @@ static int spd_inverse(double *inv, const double *D, int n) {
 
 /* symmetric 6x6 matrices are stored as the upper triangle, row by row;
  * sym_idx gives the position of entry (e, f) */
-static const int sym_idx[36] = {0, 1,  2,  3,  4,  5,  1, 6,  7,  8,  9,  10,
-                                2, 7,  11, 12, 13, 14, 3, 8,  12, 15, 16, 17,
-                                4, 9,  13, 16, 18, 19, 5, 10, 14, 17, 19, 20};
+static const int sym_idx[36] = {0, 1, 2,  3,  4,  5,  1, 6, 7,  8,  9,  10, 2, 7,  11, 12, 13, 14,
+                                3, 8, 12, 15, 16, 17, 4, 9, 13, 16, 18, 19, 5, 10, 14, 17, 19, 20};
 
 /* a . b summed as angular plus linear part: two short chains of additions
  * instead of one long one, since passes 2 and 3 are recursions whose speed
@@ -68,11 +67,26 @@ static inline void sym6_mul(double res[6], const double P[21], const double x[6]
  * 6x6 [I hx; hx^T m1], written in place (assembling it in a local array
  * and copying costs store-to-load forwarding stalls) */
 static inline void sym6_rigid(double P[21], double m, const double h[3], const double I[6]) {
-  P[0] = I[0]; P[1] = I[3]; P[2] = I[4]; P[3] = 0; P[4] = -h[2]; P[5] = h[1];
-  P[6] = I[1]; P[7] = I[5]; P[8] = h[2]; P[9] = 0; P[10] = -h[0];
-  P[11] = I[2]; P[12] = -h[1]; P[13] = h[0]; P[14] = 0;
-  P[15] = m; P[16] = 0; P[17] = 0;
-  P[18] = m; P[19] = 0;
+  P[0] = I[0];
+  P[1] = I[3];
+  P[2] = I[4];
+  P[3] = 0;
+  P[4] = -h[2];
+  P[5] = h[1];
+  P[6] = I[1];
+  P[7] = I[5];
+  P[8] = h[2];
+  P[9] = 0;
+  P[10] = -h[0];
+  P[11] = I[2];
+  P[12] = -h[1];
+  P[13] = h[0];
+  P[14] = 0;
+  P[15] = m;
+  P[16] = 0;
+  P[17] = 0;
+  P[18] = m;
+  P[19] = 0;
   P[20] = m;
 }
 
@@ -108,9 +122,9 @@ static int singular(const jk_model *m, jk_data *d, int i) {
 /* mimic joints couple coordinates across the tree, where ABA has no place
  * for them: qdd = G (G^T M G)^-1 G^T (tau - bias), bias = RNEA(q, qd, 0, fext),
  * on the transforms of q already in d */
-static int constrained_fd(const jk_model *m, jk_data *d, const double *qd,
-                          const double *tau, const double *fext, double *qdd) {
-  jk_rnea_pass(m, d, qd, NULL, fext, 1, qdd);
+static int constrained_fd(const jk_model *m, jk_data *d, const double *qd, const double *tau,
+                          const double *fext, double *qdd) {
+  jk_rnea_temp(m, d, qd, NULL, fext, 1, qdd);
   jk_crba_pass(m, d);
   int rc = jk_factor(m, d);
   if (rc) return rc;
@@ -119,8 +133,8 @@ static int constrained_fd(const jk_model *m, jk_data *d, const double *qd,
   return JK_OK;
 }
 
-int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
-           const double *tau, const double *fext, double *qdd) {
+int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
+           const double *fext, double *qdd) {
   if (!m || !d) return JK_E_ARG;
   if (!qdd) return jk_fail(d, JK_E_ARG, "output array is NULL");
   int rc = jk_joint_kinematics(m, d, q);
@@ -131,13 +145,15 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
   if (m->nmimic) return constrained_fd(m, d, qd, tau, fext, qdd);
 
   int nb = m->nbody, nv = m->nv;
-  double *IA = jk_scratch_aba(m, d);   /* (nbody x 21) articulated inertias */
-  double *pA = IA + 21 * nb;           /* (nbody x 6) bias forces */
-  double *UD = pA + 6 * nb;            /* (nv x 6) IA S D^-1, D = S^T IA S */
-  double *x = UD + 6 * nv;             /* (nv) D^-1 (u - U^T c), u = tau - S^T pA */
-  double *Sw = x + nv;                 /* (nv x 6) motion subspace */
-  double *V = d->v, *A = d->a;         /* world velocities, accelerations */
-  double *c = d->f;                    /* (nbody x 6) velocity-product accelerations */
+  size_t mark = jk_stack_mark(d), NB = (size_t)nb, NV = (size_t)nv;
+  double *IA = jk_stack_alloc(d, 21 * NB); /* (nbody x 21) articulated inertias */
+  double *pA = jk_stack_alloc(d, 6 * NB);  /* (nbody x 6) bias forces */
+  double *UD = jk_stack_alloc(d, 6 * NV);  /* (nv x 6) IA S D^-1, D = S^T IA S */
+  double *x = jk_stack_alloc(d, NV);       /* (nv) D^-1 (u - U^T c), u = tau - S^T pA */
+  double *Sw = jk_stack_alloc(d, 6 * NV);  /* (nv x 6) motion subspace */
+  double *V = jk_stack_alloc(d, 6 * NB);   /* (nbody x 6) world velocities */
+  double *A = jk_stack_alloc(d, 6 * NB);   /* (nbody x 6) world accelerations */
+  double *c = jk_stack_alloc(d, 6 * NB);   /* (nbody x 6) velocity-product accelerations */
 
   /* pass 1: world poses, velocities, velocity-product accelerations, rigid
    * inertias and bias forces, root to leaves; results are written in place
@@ -245,5 +261,6 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
       for (int e = 0; e < 6; e++) ai[e] += S[6 * k + e] * y[k];
     memcpy(A + 6 * i, ai, sizeof ai);
   }
+  jk_stack_free(d, mark);
   return JK_OK;
 }

@@ -1,4 +1,4 @@
-/* Private helpers of the C core: spatial algebra and the scratch layout.
+/* Private helpers of the C core: spatial algebra, the data's stack, checks.
  * Spatial vectors are [angular; linear]; E is the 3x3 rotation taking parent
  * coordinates to child coordinates and r the child origin in parent
  * coordinates (Featherstone's X = rot(E) xlt(r)). */
@@ -16,7 +16,9 @@ static inline void jk3_cross(double res[3], const double a[3], const double b[3]
   double x = a[1] * b[2] - a[2] * b[1];
   double y = a[2] * b[0] - a[0] * b[2];
   double z = a[0] * b[1] - a[1] * b[0];
-  res[0] = x; res[1] = y; res[2] = z;
+  res[0] = x;
+  res[1] = y;
+  res[2] = z;
 }
 static inline double jk3_dot(const double a[3], const double b[3]) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -26,14 +28,18 @@ static inline void jk3_mul(double res[3], const double R[9], const double a[3]) 
   double x = R[0] * a[0] + R[1] * a[1] + R[2] * a[2];
   double y = R[3] * a[0] + R[4] * a[1] + R[5] * a[2];
   double z = R[6] * a[0] + R[7] * a[1] + R[8] * a[2];
-  res[0] = x; res[1] = y; res[2] = z;
+  res[0] = x;
+  res[1] = y;
+  res[2] = z;
 }
 /* res = R^T a */
 static inline void jk3_mulT(double res[3], const double R[9], const double a[3]) {
   double x = R[0] * a[0] + R[3] * a[1] + R[6] * a[2];
   double y = R[1] * a[0] + R[4] * a[1] + R[7] * a[2];
   double z = R[2] * a[0] + R[5] * a[1] + R[8] * a[2];
-  res[0] = x; res[1] = y; res[2] = z;
+  res[0] = x;
+  res[1] = y;
+  res[2] = z;
 }
 /* res = A B (res must not alias) */
 static inline void jk33_mul(double res[9], const double A[9], const double B[9]) {
@@ -49,8 +55,8 @@ static inline void jk33_mulT(double res[9], const double A[9], const double B[9]
 }
 /* rotation by angle about unit axis (Rodrigues) */
 void jk_axis_angle(double R[9], const double axis[3], double angle);
-/* rotation of a unit quaternion (x y z w) */
-void jk_quat_to_rot(double R[9], const double quat[4]);
+/* eigenvalues of a symmetric 3x3 (xx yy zz xy xz yz; cyclic Jacobi, setup only) */
+void jk_sym_eig(double ev[3], const double I[6]);
 
 /* world pose of a body from its parent's (Rp, op) and E, r:
  * x_world = Rp (E^T x + r) + op */
@@ -59,7 +65,8 @@ static inline void jk_world_pose(double R[9], double o[3], const double Rp[9], c
   double t[3];
   for (int a = 0; a < 3; a++)
     for (int b = 0; b < 3; b++)
-      R[3 * a + b] = Rp[3 * a] * E[3 * b] + Rp[3 * a + 1] * E[3 * b + 1] + Rp[3 * a + 2] * E[3 * b + 2];
+      R[3 * a + b] =
+          Rp[3 * a] * E[3 * b] + Rp[3 * a + 1] * E[3 * b + 1] + Rp[3 * a + 2] * E[3 * b + 2];
   jk3_mul(t, Rp, r);
   for (int a = 0; a < 3; a++) o[a] = op[a] + t[a];
 }
@@ -69,7 +76,9 @@ static inline void jkX_motion(double res[6], const double E[9], const double r[3
                               const double mv[6]) {
   double t[3], rw[3];
   jk3_cross(rw, r, mv);
-  t[0] = mv[3] - rw[0]; t[1] = mv[4] - rw[1]; t[2] = mv[5] - rw[2];
+  t[0] = mv[3] - rw[0];
+  t[1] = mv[4] - rw[1];
+  t[2] = mv[5] - rw[2];
   jk3_mul(res, E, mv);
   jk3_mul(res + 3, E, t);
 }
@@ -80,8 +89,12 @@ static inline void jkXT_force(double res[6], const double E[9], const double r[3
   jk3_mulT(n, E, f);
   jk3_mulT(fp, E, f + 3);
   jk3_cross(rf, r, fp);
-  res[0] = n[0] + rf[0]; res[1] = n[1] + rf[1]; res[2] = n[2] + rf[2];
-  res[3] = fp[0]; res[4] = fp[1]; res[5] = fp[2];
+  res[0] = n[0] + rf[0];
+  res[1] = n[1] + rf[1];
+  res[2] = n[2] + rf[2];
+  res[3] = fp[0];
+  res[4] = fp[1];
+  res[5] = fp[2];
 }
 /* motion vector from body coords to world coords, body pose R, p */
 static inline void jk_motion_to_world(double res[6], const double R[9], const double p[3],
@@ -90,7 +103,9 @@ static inline void jk_motion_to_world(double res[6], const double R[9], const do
   jk3_mul(res, R, mv);
   jk3_mul(res + 3, R, mv + 3);
   jk3_cross(pw, p, res);
-  res[3] += pw[0]; res[4] += pw[1]; res[5] += pw[2];
+  res[3] += pw[0];
+  res[4] += pw[1];
+  res[5] += pw[2];
 }
 /* force vector from body coords to world coords (about the world origin) */
 static inline void jk_force_to_world(double res[6], const double R[9], const double p[3],
@@ -99,7 +114,9 @@ static inline void jk_force_to_world(double res[6], const double R[9], const dou
   jk3_mul(res, R, f);
   jk3_mul(res + 3, R, f + 3);
   jk3_cross(pf, p, res + 3);
-  res[0] += pf[0]; res[1] += pf[1]; res[2] += pf[2];
+  res[0] += pf[0];
+  res[1] += pf[1];
+  res[2] += pf[2];
 }
 /* res = a x_m b (motion cross product, crm(a) b) */
 static inline void jk_cross_motion(double res[6], const double a[6], const double b[6]) {
@@ -107,8 +124,12 @@ static inline void jk_cross_motion(double res[6], const double a[6], const doubl
   jk3_cross(w, a, b);
   jk3_cross(v1, a, b + 3);
   jk3_cross(v2, a + 3, b);
-  res[0] = w[0]; res[1] = w[1]; res[2] = w[2];
-  res[3] = v1[0] + v2[0]; res[4] = v1[1] + v2[1]; res[5] = v1[2] + v2[2];
+  res[0] = w[0];
+  res[1] = w[1];
+  res[2] = w[2];
+  res[3] = v1[0] + v2[0];
+  res[4] = v1[1] + v2[1];
+  res[5] = v1[2] + v2[2];
 }
 /* res = a x_f f (force cross product, crf(a) f) */
 static inline void jk_cross_force(double res[6], const double a[6], const double f[6]) {
@@ -116,16 +137,20 @@ static inline void jk_cross_force(double res[6], const double a[6], const double
   jk3_cross(n1, a, f);
   jk3_cross(n2, a + 3, f + 3);
   jk3_cross(fl, a, f + 3);
-  res[0] = n1[0] + n2[0]; res[1] = n1[1] + n2[1]; res[2] = n1[2] + n2[2];
-  res[3] = fl[0]; res[4] = fl[1]; res[5] = fl[2];
+  res[0] = n1[0] + n2[0];
+  res[1] = n1[1] + n2[1];
+  res[2] = n1[2] + n2[2];
+  res[3] = fl[0];
+  res[4] = fl[1];
+  res[5] = fl[2];
 }
 static inline double jk6_dot(const double a[6], const double b[6]) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5];
 }
 /* rigid-body inertia (mass m, h = m c, rotational inertia I about the origin,
  * xx yy zz xy xz yz) times motion: res = I v */
-static inline void jk_inertia_mul(double res[6], double m, const double h[3],
-                                  const double I[6], const double v[6]) {
+static inline void jk_inertia_mul(double res[6], double m, const double h[3], const double I[6],
+                                  const double v[6]) {
   double hv[3], wh[3];
   jk3_cross(hv, h, v + 3);
   jk3_cross(wh, v, h);
@@ -138,7 +163,9 @@ static inline void jk_inertia_mul(double res[6], double m, const double h[3],
 }
 /* full 3x3 of a symmetric xx yy zz xy xz yz */
 static inline void jk_sym_full(double F[9], const double I[6]) {
-  F[0] = I[0]; F[4] = I[1]; F[8] = I[2];
+  F[0] = I[0];
+  F[4] = I[1];
+  F[8] = I[2];
   F[1] = F[3] = I[3];
   F[2] = F[6] = I[4];
   F[5] = F[7] = I[5];
@@ -156,8 +183,9 @@ static inline void jk_sym_rotate(double out[6], const double R[9], const double 
   }
 }
 
-static inline void jk_inertia_to_parent(double h_out[3], double I_out[6], double m, const double h[3],
-                          const double I[6], const double R[9], const double p[3]) {
+static inline void jk_inertia_to_parent(double h_out[3], double I_out[6], double m,
+                                        const double h[3], const double I[6], const double R[9],
+                                        const double p[3]) {
   double hr[3], Ir[6];
   jk3_mul(hr, R, h);
   jk_sym_rotate(Ir, R, I);
@@ -175,14 +203,12 @@ static inline void jk_inertia_to_parent(double h_out[3], double I_out[6], double
   h_out[2] = hr[2] + m * p[2];
 }
 
-static inline void jk_inertia_dense(double res[36], double m, const double h[3], const double I[6]) {
+static inline void jk_inertia_dense(double res[36], double m, const double h[3],
+                                    const double I[6]) {
   /* [I  hx; hx^T  m 1] */
-  const double r[36] = {I[0],  I[3],  I[4],  0,     -h[2], h[1],
-                        I[3],  I[1],  I[5],  h[2],  0,     -h[0],
-                        I[4],  I[5],  I[2],  -h[1], h[0],  0,
-                        0,     h[2],  -h[1], m,     0,     0,
-                        -h[2], 0,     h[0],  0,     m,     0,
-                        h[1],  -h[0], 0,     0,     0,     m};
+  const double r[36] = {I[0],  I[3], I[4], 0,     -h[2], h[1], I[3], I[1],  I[5],  h[2], 0, -h[0],
+                        I[4],  I[5], I[2], -h[1], h[0],  0,    0,    h[2],  -h[1], m,    0, 0,
+                        -h[2], 0,    h[0], 0,     m,     0,    h[1], -h[0], 0,     0,    0, m};
   memcpy(res, r, sizeof r);
 }
 
@@ -204,8 +230,14 @@ int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
 
 /* the passes of jk_rnea and jk_crba on the transforms jk_joint_kinematics
  * left in d, without input checks: for callers that need several of them
- * at one q (qd, qdd, fext may be NULL = zero) */
-void jk_rnea_pass(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
+ * at one q (qd, qdd, fext may be NULL = zero). The RNEA pass writes body
+ * velocities, accelerations and joint forces (each nbody x 6) to v, a, f:
+ * d->v, d->a, d->f for the inverse dynamics a user asked for, else
+ * jk_rnea_temp's stack arrays. */
+void jk_rnea_pass(const jk_model *m, const jk_data *d, const double *qd, const double *qdd,
+                  const double *fext, int use_gravity, double *tau, double *v, double *a,
+                  double *f);
+void jk_rnea_temp(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
                   const double *fext, int use_gravity, double *tau);
 void jk_crba_pass(const jk_model *m, jk_data *d);
 
@@ -213,11 +245,14 @@ void jk_crba_pass(const jk_model *m, jk_data *d);
  * (may be NULL) and q_i; used by the kinematics and by ABA/RNEA */
 void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i, double cJ[6]);
 
-/* scratch regions, disjoint so that algorithms may call one another */
-double *jk_scratch_aba(const jk_model *m, jk_data *d);      /* 27 nbody + 13 nv */
-double *jk_scratch_cormat(const jk_model *m, jk_data *d);   /* 24 nv + 16 nbody */
-double *jk_scratch_induced(const jk_model *m, jk_data *d);  /* 3 nv */
-double *jk_scratch_rk4(const jk_model *m, jk_data *d);      /* 10 nv + 2 nq */
+/* The data's stack: a call marks it, takes its temporaries, and frees back
+ * to the mark before it returns (so algorithms may call one another).
+ * jk_data_create sizes it for the deepest nesting (jk_rk4 of jk_aba); an
+ * allocation beyond it is a bug of that sizing and aborts rather than
+ * corrupt memory. */
+static inline size_t jk_stack_mark(const jk_data *d) { return d->pstack; }
+double *jk_stack_alloc(jk_data *d, size_t n);
+static inline void jk_stack_free(jk_data *d, size_t mark) { d->pstack = mark; }
 
 /* x * 0 is 0 for finite x and NaN for NaN or Inf: one branch for the array */
 static inline int jk_vec_finite(const double *x, int n) {

@@ -16,11 +16,12 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const dou
   if (!rc) rc = jk_check_finite(d, "qd", qd, m->nv);
   if (rc) return rc;
   int nb = m->nbody, nv = m->nv;
-  double *Sw = jk_scratch_cormat(m, d);  /* (nv x 6) S in world coords */
-  double *Sdw = Sw + 6 * nv;             /* (nv x 6) its time derivative */
-  double *F = Sdw + 6 * nv;              /* (nv x 6) per-column forces of one body */
-  double *Vw = F + 6 * nv;               /* (nbody x 6) world velocities */
-  double *Iw = Vw + 6 * nb;              /* (nbody x 10) world inertias m, h, I */
+  size_t mark = jk_stack_mark(d), NB = (size_t)nb, NV = (size_t)nv;
+  double *Sw = jk_stack_alloc(d, 6 * NV);  /* (nv x 6) S in world coords */
+  double *Sdw = jk_stack_alloc(d, 6 * NV); /* (nv x 6) its time derivative */
+  double *F = jk_stack_alloc(d, 6 * NV);   /* (nv x 6) per-column forces of one body */
+  double *Vw = jk_stack_alloc(d, 6 * NB);  /* (nbody x 6) world velocities */
+  double *Iw = jk_stack_alloc(d, 10 * NB); /* (nbody x 10) world inertias m, h, I */
   memset(Vw, 0, 6 * sizeof(double));
   memset(Cm, 0, (size_t)nv * (size_t)nv * sizeof(double));
 
@@ -48,8 +49,8 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const dou
     }
     double *Ii = Iw + 10 * i;
     Ii[0] = m->body_mass[i];
-    jk_inertia_to_parent(Ii + 1, Ii + 4, Ii[0], m->body_mcom + 3 * i, m->body_inertia + 6 * i,
-                         R, p);
+    jk_inertia_to_parent(Ii + 1, Ii + 4, Ii[0], m->body_mcom + 3 * i, m->body_inertia + 6 * i, R,
+                         p);
   }
 
   /* accumulate body by body over the coordinates on its path to the root */
@@ -75,5 +76,6 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const dou
           for (int k = m->body_dofadr[jj]; k < m->body_dofadr[jj] + m->body_nv[jj]; k++)
             Cm[r * nv + k] += jk6_dot(Sw + 6 * r, F + 6 * k);
   }
+  jk_stack_free(d, mark);
   return JK_OK;
 }

@@ -13,7 +13,8 @@ int jk_crba(const jk_model *m, jk_data *d, const double *q) {
 void jk_crba_pass(const jk_model *m, jk_data *d) {
   int nb = m->nbody, nv = m->nv;
   /* composite inertias (m, h, I) per body, in body coords: 10 per body */
-  double *Ic = jk_scratch_aba(m, d);
+  size_t mark = jk_stack_mark(d);
+  double *Ic = jk_stack_alloc(d, 10 * (size_t)nb);
   for (int i = 0; i < nb; i++) {
     double *c = Ic + 10 * i;
     c[0] = m->body_mass[i];
@@ -54,6 +55,7 @@ void jk_crba_pass(const jk_model *m, jk_data *d) {
       for (int e = 0; e < 6; e++) cp[4 + e] += I[e];
     }
   }
+  jk_stack_free(d, mark);
 }
 
 /* G^T M G into the independent rows and columns of L (followers' rows and

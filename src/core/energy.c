@@ -2,8 +2,8 @@
 #include "core.h"
 #include "jk/dynamics.h"
 
-int jk_energy(const jk_model *m, jk_data *d, const double *q, const double *qd,
-              double *kinetic, double *potential) {
+int jk_energy(const jk_model *m, jk_data *d, const double *q, const double *qd, double *kinetic,
+              double *potential) {
   if (!m || !d) return JK_E_ARG;
   int rc = jk_kinematics(m, d, q);
   if (!rc && !qd && kinetic) rc = jk_fail(d, JK_E_ARG, "qd is NULL");

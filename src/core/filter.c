@@ -8,15 +8,13 @@
 static const double pi = 3.14159265358979323846;
 
 static int butter_valid(const jk_butter *f) {
-  return f && f->order >= 1 && f->order <= JK_BUTTER_MAX_ORDER &&
-         f->nsec == (f->order + 1) / 2;
+  return f && f->order >= 1 && f->order <= JK_BUTTER_MAX_ORDER && f->nsec == (f->order + 1) / 2;
 }
 
 /* Designs the low-pass whose single-pass -3 dB point satisfies
  * tan(pi fc/fs) = omega (the prewarped analog cutoff, with the bilinear map
  * s = (1 - 1/z) / (1 + 1/z) absorbing its 2 fs factor). */
-static void butter_design(jk_butter *f, int order, double omega,
-                          double sample_hz) {
+static void butter_design(jk_butter *f, int order, double omega, double sample_hz) {
   int k, nsec = 0;
   f->order = order;
   f->sample_hz = sample_hz;
@@ -47,16 +45,13 @@ static void butter_design(jk_butter *f, int order, double omega,
   f->nsec = nsec;
 }
 
-static int design_args_ok(const jk_butter *f, int order, double cutoff_hz,
-                          double sample_hz) {
-  return f && order >= 1 && order <= JK_BUTTER_MAX_ORDER &&
-         isfinite(sample_hz) && sample_hz > 0.0 && isfinite(cutoff_hz) &&
-         cutoff_hz >= JK_BUTTER_MIN_RATIO * sample_hz &&
+static int design_args_ok(const jk_butter *f, int order, double cutoff_hz, double sample_hz) {
+  return f && order >= 1 && order <= JK_BUTTER_MAX_ORDER && isfinite(sample_hz) &&
+         sample_hz > 0.0 && isfinite(cutoff_hz) && cutoff_hz >= JK_BUTTER_MIN_RATIO * sample_hz &&
          cutoff_hz < 0.5 * sample_hz;
 }
 
-int jk_butter_lowpass(jk_butter *f, int order, double cutoff_hz,
-                      double sample_hz) {
+int jk_butter_lowpass(jk_butter *f, int order, double cutoff_hz, double sample_hz) {
   if (!design_args_ok(f, order, cutoff_hz, sample_hz)) {
     return JK_E_ARG;
   }
@@ -64,8 +59,7 @@ int jk_butter_lowpass(jk_butter *f, int order, double cutoff_hz,
   return JK_OK;
 }
 
-int jk_butter_lowpass_zerolag(jk_butter *f, int order, double cutoff_hz,
-                              double sample_hz) {
+int jk_butter_lowpass_zerolag(jk_butter *f, int order, double cutoff_hz, double sample_hz) {
   if (!design_args_ok(f, order, cutoff_hz, sample_hz)) {
     return JK_E_ARG;
   }
@@ -79,8 +73,7 @@ int jk_butter_lowpass_zerolag(jk_butter *f, int order, double cutoff_hz,
  * next sample). Each section has unit DC gain, so its steady output to the
  * line c + s k is c + s (k - tau) with tau its DC group delay; the registers
  * are those left by that line's (virtual) samples k = -1, -2. */
-static void reset_line(const jk_butter *f, jk_butter_state *st, double x0,
-                       double slope) {
+static void reset_line(const jk_butter *f, jk_butter_state *st, double x0, double slope) {
   int i;
   double c = 0.0; /* the line relative to the offset, at k = 0 */
   st->offset = x0;
@@ -127,8 +120,7 @@ double jk_butter_step(const jk_butter *f, jk_butter_state *state, double x) {
 /* One pass over w (m), in place, forward (dir 1) or backward (dir -1),
  * started in the steady state of the line through the pass's first sample
  * and the sample pad further in. */
-static void filter_pass(const jk_butter *f, double *w, int m, int pad,
-                        int dir) {
+static void filter_pass(const jk_butter *f, double *w, int m, int pad, int dir) {
   jk_butter_state st;
   int i, first = dir > 0 ? 0 : m - 1;
   reset_line(f, &st, w[first], (w[first + dir * pad] - w[first]) / pad);
@@ -138,8 +130,7 @@ static void filter_pass(const jk_butter *f, double *w, int m, int pad,
   }
 }
 
-int jk_filtfilt(const jk_butter *f, const double *x, int n, double *y,
-                double *work) {
+int jk_filtfilt(const jk_butter *f, const double *x, int n, double *y, double *work) {
   int i, m, pad;
   if (!butter_valid(f) || !x || !y || !work) {
     return JK_E_ARG;
@@ -177,8 +168,7 @@ int jk_filtfilt(const jk_butter *f, const double *x, int n, double *y,
   return JK_OK;
 }
 
-static int check_series(const double *t, const double *x, int n,
-                        const double *out) {
+static int check_series(const double *t, const double *x, int n, const double *out) {
   int i;
   if (!t || !x || !out) {
     return JK_E_ARG;
@@ -214,8 +204,7 @@ static int check_result(const double *out, int n) {
  * t[i] + off, where off is given in units of the two steps:
  * off = e1 h1 + e2 h2 (h1 = t[i+1] - t[i], h2 = t[i+2] - t[i+1]).
  * p'(t) = d1 + f012 (2 t - t[i] - t[i+1]) with divided differences. */
-static double parabola_slope(const double *t, const double *x, int i,
-                             double e1, double e2) {
+static double parabola_slope(const double *t, const double *x, int i, double e1, double e2) {
   double h1 = t[i + 1] - t[i], h2 = t[i + 2] - t[i + 1];
   double d1 = (x[i + 1] - x[i]) / h1, d2 = (x[i + 2] - x[i + 1]) / h2;
   double f012 = (d2 - d1) / (h1 + h2);
@@ -238,8 +227,7 @@ int jk_diff(const double *t, const double *x, int n, double *dx) {
 /* Second derivative of the parabola through samples i, i+1, i+2. */
 static double parabola_curv(const double *t, const double *x, int i) {
   double h1 = t[i + 1] - t[i], h2 = t[i + 2] - t[i + 1];
-  return 2.0 * ((x[i + 2] - x[i + 1]) / h2 - (x[i + 1] - x[i]) / h1) /
-         (h1 + h2);
+  return 2.0 * ((x[i + 2] - x[i + 1]) / h2 - (x[i + 1] - x[i]) / h1) / (h1 + h2);
 }
 
 /* Second derivative of the cubic through samples i .. i+3 at sample i + at:

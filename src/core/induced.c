@@ -4,8 +4,8 @@
 #include "core.h"
 #include "jk/dynamics.h"
 
-int jk_induced(const jk_model *m, jk_data *d, const double *q, const double *qd,
-               const double *tau, int nw, const int *w_body, const double *w_f, double *out) {
+int jk_induced(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
+               int nw, const int *w_body, const double *w_f, double *out) {
   if (!m || !d) return JK_E_ARG;
   if (!out || !tau || !qd) return jk_fail(d, JK_E_ARG, "qd, tau and out must not be NULL");
   if (nw < 0 || (nw > 0 && (!w_body || !w_f)))
@@ -21,11 +21,15 @@ int jk_induced(const jk_model *m, jk_data *d, const double *q, const double *qd,
 
   /* one kinematics pass for G, C and M at this q */
   if ((rc = jk_joint_kinematics(m, d, q)) || (rc = jk_check_finite(d, "qd", qd, nv))) return rc;
-  double *g = jk_scratch_induced(m, d), *c = g + nv;
-  jk_rnea_pass(m, d, NULL, NULL, NULL, 1, g);
-  jk_rnea_pass(m, d, qd, NULL, NULL, 0, c);
+  size_t mark = jk_stack_mark(d);
+  double *g = jk_stack_alloc(d, (size_t)nv), *c = jk_stack_alloc(d, (size_t)nv);
+  jk_rnea_temp(m, d, NULL, NULL, NULL, 1, g);
+  jk_rnea_temp(m, d, qd, NULL, NULL, 0, c);
   jk_crba_pass(m, d);
-  if ((rc = jk_factor(m, d))) return rc;
+  if ((rc = jk_factor(m, d))) {
+    jk_stack_free(d, mark);
+    return rc;
+  }
 
   /* effort columns: M^-1 e_j tau_j */
   for (int j = 0; j < nv; j++) {
@@ -56,5 +60,6 @@ int jk_induced(const jk_model *m, jk_data *d, const double *q, const double *qd,
     }
     jk_solve(m, d, col);
   }
+  jk_stack_free(d, mark);
   return JK_OK;
 }

@@ -7,25 +7,35 @@
 
 /* joint transform of body i at its coordinates qi: child pose in the joint
  * frame (RJ, pJ), and the motion subspace columns S (body coords) */
-static void joint_transform(const jk_model *m, int i, const double *qi, double RJ[9],
-                            double pJ[3], double *S) {
+static void joint_transform(const jk_model *m, int i, const double *qi, double RJ[9], double pJ[3],
+                            double *S) {
   const double *a = m->body_axis + 3 * i;
   switch (m->body_jnttype[i]) {
     case JK_JOINT_REVOLUTE:
       jk_axis_angle(RJ, a, qi[0]);
       pJ[0] = pJ[1] = pJ[2] = 0;
-      S[0] = a[0]; S[1] = a[1]; S[2] = a[2]; S[3] = S[4] = S[5] = 0;
+      S[0] = a[0];
+      S[1] = a[1];
+      S[2] = a[2];
+      S[3] = S[4] = S[5] = 0;
       break;
     default: /* prismatic; fixed joints make no bodies */
       assert(m->body_jnttype[i] == JK_JOINT_PRISMATIC);
       memset(RJ, 0, 9 * sizeof(double));
       RJ[0] = RJ[4] = RJ[8] = 1;
-      pJ[0] = a[0] * qi[0]; pJ[1] = a[1] * qi[0]; pJ[2] = a[2] * qi[0];
-      S[0] = S[1] = S[2] = 0; S[3] = a[0]; S[4] = a[1]; S[5] = a[2];
+      pJ[0] = a[0] * qi[0];
+      pJ[1] = a[1] * qi[0];
+      pJ[2] = a[2] * qi[0];
+      S[0] = S[1] = S[2] = 0;
+      S[3] = a[0];
+      S[4] = a[1];
+      S[5] = a[2];
       break;
     case JK_JOINT_FLOATING:
       jk_quat_to_rot(RJ, qi + 3);
-      pJ[0] = qi[0]; pJ[1] = qi[1]; pJ[2] = qi[2];
+      pJ[0] = qi[0];
+      pJ[1] = qi[1];
+      pJ[2] = qi[2];
       memset(S, 0, 36 * sizeof(double));
       for (int k = 0; k < 6; k++) S[6 * k + k] = 1;
       break;
@@ -37,7 +47,9 @@ static void joint_transform(const jk_model *m, int i, const double *qi, double R
       memset(S, 0, 18 * sizeof(double));
       jk3_mulT(S + 3, RJ, u1);
       jk3_mulT(S + 9, RJ, u2);
-      S[12] = a[0]; S[13] = a[1]; S[14] = a[2];
+      S[12] = a[0];
+      S[13] = a[1];
+      S[14] = a[2];
       break;
     }
   }
@@ -52,7 +64,9 @@ void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i,
   double vJ[3], w[3] = {a[0] * qd_i[2], a[1] * qd_i[2], a[2] * qd_i[2]}, c[3];
   for (int k = 0; k < 3; k++) vJ[k] = S[3 + k] * qd_i[0] + S[9 + k] * qd_i[1];
   jk3_cross(c, w, vJ);
-  cJ[3] = -c[0]; cJ[4] = -c[1]; cJ[5] = -c[2];
+  cJ[3] = -c[0];
+  cJ[4] = -c[1];
+  cJ[5] = -c[2];
 }
 
 /* E = (Rt Rot(e_k, angle))^T: the rotation only mixes two columns of Rt */
@@ -85,7 +99,10 @@ int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q) {
       const double *a = m->body_axis + 3 * i;
       revolute_axis_aligned(E, Rt, code, q[m->body_qadr[i]]);
       memcpy(r, pt, 3 * sizeof(double));
-      S[0] = a[0]; S[1] = a[1]; S[2] = a[2]; S[3] = S[4] = S[5] = 0;
+      S[0] = a[0];
+      S[1] = a[1];
+      S[2] = a[2];
+      S[3] = S[4] = S[5] = 0;
       continue;
     }
     double RJ[9], pJ[3], R[9], t[3];
@@ -137,8 +154,7 @@ int jk_wrench_world(const jk_model *m, const jk_data *d, int body, const double 
   return JK_OK;
 }
 
-void jk_wrench_to_parent(const double R[9], const double p[3], const double f_B[6],
-                         double f_A[6]) {
+void jk_wrench_to_parent(const double R[9], const double p[3], const double f_B[6], double f_A[6]) {
   double n[3], f[3], pf[3];
   jk3_mul(n, R, f_B);
   jk3_mul(f, R, f_B + 3);

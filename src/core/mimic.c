@@ -6,7 +6,8 @@
 void jk_mimic_q(const jk_model *m, double *q) {
   for (int i = 1; i < m->nbody && m->nmimic; i++) {
     int j = m->body_mimic[i];
-    if (j >= 0) q[m->body_qadr[i]] = m->body_mimic_mult[i] * q[m->body_qadr[j]] + m->body_mimic_offset[i];
+    if (j >= 0)
+      q[m->body_qadr[i]] = m->body_mimic_mult[i] * q[m->body_qadr[j]] + m->body_mimic_offset[i];
   }
 }
 

@@ -13,9 +13,9 @@ static int check_inputs(const jk_model *m, jk_data *d, const double *qd, const d
 }
 
 /* RBDA Table 5.1; gravity enters as the base acceleration -g when use_gravity */
-void jk_rnea_pass(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
-                      const double *fext, int use_gravity, double *tau) {
-  double *v = d->v, *a = d->a, *f = d->f;
+void jk_rnea_pass(const jk_model *m, const jk_data *d, const double *qd, const double *qdd,
+                  const double *fext, int use_gravity, double *tau, double *v, double *a,
+                  double *f) {
   memset(v, 0, 6 * sizeof(double));
   memset(a, 0, 6 * sizeof(double));
   if (use_gravity) {
@@ -103,12 +103,20 @@ static int rnea_checked(const jk_model *m, jk_data *d, const double *q, const do
   int rc = jk_joint_kinematics(m, d, q);
   if (!rc) rc = check_inputs(m, d, qd, qdd, fext);
   if (rc) return rc;
-  jk_rnea_pass(m, d, qd, qdd, fext, use_gravity, tau);
+  jk_rnea_pass(m, d, qd, qdd, fext, use_gravity, tau, d->v, d->a, d->f);
   return JK_OK;
 }
 
-int jk_rnea(const jk_model *m, jk_data *d, const double *q, const double *qd,
-            const double *qdd, const double *fext, double *tau) {
+void jk_rnea_temp(const jk_model *m, jk_data *d, const double *qd, const double *qdd,
+                  const double *fext, int use_gravity, double *tau) {
+  size_t mark = jk_stack_mark(d), nb6 = 6 * (size_t)m->nbody;
+  double *v = jk_stack_alloc(d, nb6), *a = jk_stack_alloc(d, nb6), *f = jk_stack_alloc(d, nb6);
+  jk_rnea_pass(m, d, qd, qdd, fext, use_gravity, tau, v, a, f);
+  jk_stack_free(d, mark);
+}
+
+int jk_rnea(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *qdd,
+            const double *fext, double *tau) {
   return rnea_checked(m, d, q, qd, qdd, fext, 1, tau);
 }
 
@@ -119,4 +127,23 @@ int jk_gravity(const jk_model *m, jk_data *d, const double *q, double *g) {
 int jk_coriolis(const jk_model *m, jk_data *d, const double *q, const double *qd, double *c) {
   if (m && d && !qd) return jk_fail(d, JK_E_ARG, "qd is NULL");
   return rnea_checked(m, d, q, qd, NULL, NULL, 0, c);
+}
+
+int jk_effort_split(const jk_model *m, jk_data *d, const double *q, const double *qd,
+                    const double *qdd, const double *fext, double *tau, double *inertial,
+                    double *velocity, double *gravity, double *external) {
+  if (!m || !d) return JK_E_ARG;
+  if (!tau) return jk_fail(d, JK_E_ARG, "tau is NULL");
+  int rc = jk_joint_kinematics(m, d, q);
+  if (!rc) rc = check_inputs(m, d, qd, qdd, fext);
+  if (rc) return rc;
+  /* one kinematics pass; RNEA is linear in qdd, gravity and fext and its
+   * velocity terms depend on qd alone, so each part is an RNEA with only its
+   * input (the inertial one is M(q) qdd without forming M) */
+  if (inertial) jk_rnea_temp(m, d, NULL, qdd, NULL, 0, inertial);
+  if (velocity) jk_rnea_temp(m, d, qd, NULL, NULL, 0, velocity);
+  if (gravity) jk_rnea_temp(m, d, NULL, NULL, NULL, 1, gravity);
+  if (external) jk_rnea_temp(m, d, NULL, NULL, fext, 0, external);
+  jk_rnea_pass(m, d, qd, qdd, fext, 1, tau, d->v, d->a, d->f);
+  return JK_OK;
 }

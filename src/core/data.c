@@ -1,0 +1,66 @@
+/* jk_data: every mutable array in one allocation. */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "core.h"
+
+/* ------------------------------------------------------------------- data */
+
+/* the deepest nesting: jk_rk4 (10 nv + 2 nq) around jk_aba (45 nbody +
+ * 13 nv; with mimic joints an RNEA pass, 18 nbody, or CRBA's 10 nbody), and
+ * jk_coriolis_matrix (24 nv + 16 nbody); with room to spare. The tests
+ * check maxstack against it after every algorithm on random models. */
+static size_t stack_size(const jk_model *m) {
+  size_t nb = (size_t)m->nbody, nv = (size_t)m->nv, nq = (size_t)m->nq;
+  return 2 * nq + 32 * nv + 64 * nb + 64;
+}
+
+double *jk_stack_alloc(jk_data *d, size_t n) {
+  n = (n + 1) & ~(size_t)1; /* 16-byte alignment for the next one */
+  if (d->pstack + n > d->nstack) {
+    /* a bug of stack_size, never of the input: stop rather than corrupt */
+    fprintf(stderr, "jk_stack_alloc: %zu + %zu doubles exceed the stack of %zu\n", d->pstack, n,
+            d->nstack);
+    abort();
+  }
+  double *p = d->stack + d->pstack;
+  d->pstack += n;
+  if (d->pstack > d->maxstack) d->maxstack = d->pstack;
+  return p;
+}
+
+jk_data *jk_data_create(const jk_model *m) {
+  if (!m) return NULL;
+  size_t nb = (size_t)m->nbody, nv = (size_t)m->nv;
+  size_t n = 9 * nb + 3 * nb + 9 * nb + 3 * nb + 6 * nv + 3 * 6 * nb + 2 * nv * nv + stack_size(m);
+  size_t head = (sizeof(jk_data) + 15) & ~(size_t)15;
+  char *block = calloc(1, head + (n + 1) * sizeof(double));
+  if (!block) return NULL;
+  jk_data *d = (jk_data *)block;
+  double *p = (double *)(block + head);
+  d->xrot = p;
+  p += 9 * nb;
+  d->xpos = p;
+  p += 3 * nb;
+  d->Xrot = p;
+  p += 9 * nb;
+  d->Xpos = p;
+  p += 3 * nb;
+  d->S = p;
+  p += 6 * nv;
+  d->v = p;
+  p += 6 * nb;
+  d->a = p;
+  p += 6 * nb;
+  d->f = p;
+  p += 6 * nb;
+  d->M = p;
+  p += nv * nv;
+  d->L = p;
+  p += nv * nv;
+  d->stack = p;
+  d->nstack = stack_size(m);
+  return d;
+}
+
+void jk_data_destroy(jk_data *d) { free(d); }
