@@ -79,10 +79,7 @@ void expect_close(const std::string &what, const std::vector<double> &ours,
   }
 }
 
-struct DataDeleter {
-  void operator()(jk_data *d) const { jk_data_destroy(d); }
-};
-using DataPtr = std::unique_ptr<jk_data, DataDeleter>;
+using jk::DataPtr;
 
 std::string num(double x) {
   char buf[32];
@@ -118,18 +115,8 @@ class Random {
   void rotation(double R[9]) {
     double q[4];
     std::normal_distribution<double> n;
-    double s = 0;
-    for (double &c : q) {
-      c = n(rng_);
-      s += c * c;
-    }
-    s = std::sqrt(s);
-    for (double &c : q) c /= s;
-    double x = q[0], y = q[1], z = q[2], w = q[3];
-    double r[9] = {1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w),
-                   2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w),
-                   2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)};
-    std::copy(r, r + 9, R);
+    for (double &c : q) c = n(rng_);
+    jk_quat_to_rot(R, q);  // normalises
   }
 
  private:

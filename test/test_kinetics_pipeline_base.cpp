@@ -43,15 +43,12 @@ using jkt::cross;
 using jkt::mul;
 using jkt::mulT;
 
-// The test's own quaternion is the rotation it claims to be (standard formula).
+// The test's own quaternion is the rotation it claims to be (the package's
+// one conversion, include/jk/model.h).
 TEST(MovingBase, MotionHelperIsConsistent) {
   const BaseMotion::State x = BaseMotion().at(0.13);
-  const double *u = x.quat;
-  const double R[9] = {1 - 2 * (u[1] * u[1] + u[2] * u[2]), 2 * (u[0] * u[1] - u[2] * u[3]),
-                       2 * (u[0] * u[2] + u[1] * u[3]),     2 * (u[0] * u[1] + u[2] * u[3]),
-                       1 - 2 * (u[0] * u[0] + u[2] * u[2]), 2 * (u[1] * u[2] - u[0] * u[3]),
-                       2 * (u[0] * u[2] - u[1] * u[3]),     2 * (u[1] * u[2] + u[0] * u[3]),
-                       1 - 2 * (u[0] * u[0] + u[1] * u[1])};
+  double R[9];
+  jk_quat_to_rot(R, x.quat);
   for (int i = 0; i < 9; i++) EXPECT_NEAR(R[i], x.R[i], 1e-15) << i;
 }
 

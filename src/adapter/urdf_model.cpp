@@ -30,19 +30,11 @@ std::string quoted(const std::string &s) { return "'" + s + "'"; }
 // urdfdom's setFromRPY builds exactly that quaternion.
 void rotation_matrix(const urdf::Rotation &r, const std::string &where,
                      double R[9]) {
-  const double n = std::sqrt(r.x * r.x + r.y * r.y + r.z * r.z + r.w * r.w);
+  const double q[4] = {r.x, r.y, r.z, r.w};
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
   if (!std::isfinite(n) || n == 0.0)
     throw UrdfError(where + ": rotation is not a valid quaternion");
-  const double x = r.x / n, y = r.y / n, z = r.z / n, w = r.w / n;
-  R[0] = 1 - 2 * (y * y + z * z);
-  R[1] = 2 * (x * y - z * w);
-  R[2] = 2 * (x * z + y * w);
-  R[3] = 2 * (x * y + z * w);
-  R[4] = 1 - 2 * (x * x + z * z);
-  R[5] = 2 * (y * z - x * w);
-  R[6] = 2 * (x * z - y * w);
-  R[7] = 2 * (y * z + x * w);
-  R[8] = 1 - 2 * (x * x + y * y);
+  jk_quat_to_rot(R, q);
 }
 
 // Mass, com and inertia (about the com, link axes) of a link's <inertial>.

@@ -31,7 +31,8 @@ bool finite3(double a, double b, double c) {
   return std::isfinite(a) && std::isfinite(b) && std::isfinite(c);
 }
 
-void cross(const double a[3], const double b[3], double out[3]) {
+// out = a x b (output first, as the core's jk3_cross)
+void cross(double out[3], const double a[3], const double b[3]) {
   out[0] = a[1] * b[2] - a[2] * b[1];
   out[1] = a[2] * b[0] - a[0] * b[2];
   out[2] = a[0] * b[1] - a[1] * b[0];
@@ -138,9 +139,8 @@ KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, Ou
   warm_has_qd_.assign(kRateWindow + 1, 0);
   q_.assign(nq_, 0.0);
   rate_.assign(nq_, 0.0);
-  for (auto *v : {&qd_, &qdd_, &tau_, &grav_, &cor_, &ext_, &inert_, &zero_, &power_}) v->assign(nv_, 0.0);
+  for (auto *v : {&qd_, &qdd_, &tau_, &grav_, &cor_, &ext_, &inert_, &power_}) v->assign(nv_, 0.0);
   fext_.assign(6 * m->nbody, 0.0);
-  react_.assign(6 * m->nbody, 0.0);
   wf_.assign(6 * nload, 0.0);
   wworld_.assign(6 * nw, 0.0);
   induced_out_.assign(nv_ * (nv_ + 2 + nload), 0.0);  // jk_induced's columns
@@ -500,11 +500,11 @@ void KineticsPipeline::follow_masters() {
 void KineticsPipeline::base_velocity() {
   const double *u = &q_[3], *du = &rate_[3], *dp = &rate_[0];
   double c[3], t[3];
-  cross(u, du, c);
+  cross(c, u, du);
   for (int e = 0; e < 3; e++) qd_[e] = 2.0 * (u[3] * du[e] - du[3] * u[e] - c[e]);
   // R^T dp = dp - 2 w (u x dp) + 2 u x (u x dp), u the vector part, w the scalar
-  cross(u, dp, c);
-  cross(u, c, t);
+  cross(c, u, dp);
+  cross(t, u, c);
   for (int e = 0; e < 3; e++) qd_[3 + e] = dp[e] - 2.0 * u[3] * c[e] + 2.0 * t[e];
 }
 
@@ -660,24 +660,12 @@ Reason KineticsPipeline::compute(const ros::Time &t, const double *q_raw) {
     }
   }
 
-  // effort split, then the full RNEA (its d->f are the reactions, kept before
-  // jk_induced reuses d), then the induced accelerations of this sample's tau
-  // (all of it: with a moving base its six base entries are the residual)
-  int rc = jk_gravity(m, data_, q_.data(), grav_.data());
-  if (rc == JK_OK) rc = jk_coriolis(m, data_, q_.data(), qd_.data(), cor_.data());
-  if (rc == JK_OK) rc = jk_rnea(m, data_, q_.data(), zero_.data(), zero_.data(), fext_.data(), ext_.data());
-  if (rc == JK_OK) rc = jk_crba(m, data_, q_.data());
-  if (rc == JK_OK) {
-    for (int i = 0; i < nv_; i++) {
-      double s = 0.0;
-      for (int j = 0; j < nv_; j++) s += data_->M[i * nv_ + j] * qdd_[j];
-      inert_[i] = s;
-      ext_[i] -= grav_[i];
-    }
-    rc = jk_rnea(m, data_, q_.data(), qd_.data(), qdd_.data(), fext_.data(), tau_.data());
-  }
-  if (rc == JK_OK) std::copy(data_->f, data_->f + 6 * m->nbody, react_.begin());
-  // (the tree's efforts: jk_induced folds mimic joints' onto their masters itself)
+  // the effort and its split (data_->f: the joint reactions, which no later
+  // call changes), then the induced accelerations of this sample's tau (all
+  // of it: with a moving base its six base entries are the residual; the
+  // tree's efforts: jk_induced folds mimic joints' onto their masters itself)
+  int rc = jk_effort_split(m, data_, q_.data(), qd_.data(), qdd_.data(), fext_.data(), tau_.data(),
+                           inert_.data(), cor_.data(), grav_.data(), ext_.data());
   if (rc == JK_OK && cfg_.publish_induced)
     rc = jk_induced(m, data_, q_.data(), qd_.data(), tau_.data(), static_cast<int>(wbody_.size()),
                     wbody_.data(), wf_.data(), induced_out_.data());
@@ -712,7 +700,7 @@ bool KineticsPipeline::outputs_finite() const {
     return false;
   for (int k = 0; k < nj_; k++)
     for (int c = 0; c < 6; c++)
-      if (!std::isfinite(react_[6 * body_of_[k] + c])) return false;
+      if (!std::isfinite(data_->f[6 * body_of_[k] + c])) return false;
   if (cfg_.publish_induced && !ok(induced_out_)) return false;
   for (int k = 0; k < nj_; k++)
     if (!std::isfinite(tau_[jv_[k]] * cfg_.marker_scale)) return false;  // arrow length
@@ -735,7 +723,7 @@ void KineticsPipeline::fill(const ros::Time &stamp) {
     powers_.power[k] = kinetics_.power[k] = power_[iv];
 
     const int b = body_of_[k];
-    const double *f = &react_[6 * b];
+    const double *f = &data_->f[6 * b];
     geometry_msgs::WrenchStamped &r = reactions_[k];
     r.header.stamp = stamp;
     wrench_to_msg(f, r.wrench);

@@ -379,11 +379,9 @@ class KineticsPipeline {
 
   // work arrays (model sized)
   std::vector<double> q_, rate_;  // nq: positions used, their time derivatives
-  std::vector<double> qd_, qdd_, tau_, grav_, cor_, ext_, inert_, zero_, fext_, wf_,
-      induced_out_, power_;
+  std::vector<double> qd_, qdd_, tau_, grav_, cor_, ext_, inert_, fext_, wf_, induced_out_, power_;
   std::vector<int> induced_col_;  // per published source but base_residual: its jk_induced column
   std::vector<double> wworld_;  // per input [n_O; f] in the world, about its origin
-  std::vector<double> react_;   // nbody x 6: the full RNEA's d->f (joint reactions)
   std::vector<int> wbody_;      // per loading input (body > 0): its body
   std::vector<int> winput_;     // per loading input: its index in cfg.wrenches
 

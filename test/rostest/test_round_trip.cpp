@@ -88,10 +88,6 @@ double param_double(const std::string &name) {
   return v;
 }
 
-struct ModelDataDeleter {
-  void operator()(jk_data *d) const { jk_data_destroy(d); }
-};
-
 TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   ros::NodeHandle nh;
   // the truth last: a bag player waiting for subscribers starts with it
@@ -113,7 +109,7 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   ASSERT_TRUE(ros::param::get("/joint_kinetics/gravity", g) && g.size() == 3);
   ASSERT_EQ(jk_model_set_gravity(model.get(), g.data()), JK_OK);
   const jk_model *m = model.get();
-  std::unique_ptr<jk_data, ModelDataDeleter> data(jk_data_create(m));
+  jk::DataPtr data(jk_data_create(m));
   jk_data *d = data.get();
   const int n = m->nv;
   std::string link;
