@@ -1016,6 +1016,49 @@ TEST(Pipeline, LowPassDelaysWrenchesLikePositions) {
   EXPECT_GT(off, 1e-3) << "the test must tell a filtered wrench from an unfiltered one";
 }
 
+// Stamps are whatever a header says: more than 2^31 s apart, ros::Time's own
+// difference throws (fuzz_messages found it; test/fuzz/regressions/messages).
+// Every path that compares stamps returns a reason instead, and the stream
+// goes on. seconds_between agrees with ros::Duration where that works.
+TEST(Pipeline, StampsFarApartNeverThrow) {
+  std::mt19937 rng(4);
+  std::uniform_int_distribution<uint32_t> sec(0, 2000000000u), ns(0, 999999999u);
+  for (int i = 0; i < 1000; i++) {
+    const ros::Time a(sec(rng), ns(rng)), b(sec(rng), ns(rng));
+    EXPECT_EQ(jk::seconds_between(a, b), (a - b).toSec());
+  }
+  EXPECT_EQ(jk::seconds_between(ros::Time(4000000000u, 0), ros::Time(1000, 0)), 3999999000.0);
+  EXPECT_EQ(jk::seconds_between(ros::Time(1000, 0), ros::Time(4000000000u, 5)), -3999999000.000000005);
+
+  CountingSink sink;
+  jk::PipelineConfig cfg = two_inputs();
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  const auto js = [&](double t) { return joint_state(t, kPose); };
+  EXPECT_NO_THROW({
+    // out of order by 4e9 s, a clock jump back by as much
+    EXPECT_EQ(p.on_joint_state(js(4e9), ros::Time(4e9)), Reason::kStaleWrench) << p.message();
+    EXPECT_EQ(p.on_joint_state(js(1000.0), ros::Time(4e9 + 1)), Reason::kOutOfOrder);
+    EXPECT_EQ(p.on_joint_state(js(1000.0), ros::Time(1000.0)), Reason::kClockJump);
+    // a gap of 3e9 s, and wrenches 3e9 s old
+    EXPECT_EQ(p.on_wrench(0, wrench(1000.5, "hand", kHandWrench), ros::Time(1000.5), nullptr, nullptr),
+              Reason::kNone);
+    EXPECT_EQ(p.on_joint_state(js(3e9), ros::Time(3e9)), Reason::kStaleWrench) << p.message();
+    EXPECT_EQ(p.on_wrench(1, wrench(3e9, "plate", kPlateWrench), ros::Time(3e9), kRot30z, kPlatePos),
+              Reason::kNone);
+    EXPECT_EQ(p.on_wrench(1, wrench(5.0, "plate", kPlateWrench), ros::Time(3e9), kRot30z, kPlatePos),
+              Reason::kOutOfOrder);
+  });
+  // and it goes on: a regular stream with its wrenches is published
+  const long before = sink.n;
+  for (int i = 1; i <= 3; i++) {
+    const double t = 3e9 + 0.01 * i;
+    ASSERT_EQ(p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr), Reason::kNone);
+    ASSERT_EQ(p.on_wrench(1, wrench(t, "plate", kPlateWrench), ros::Time(t), kRot30z, kPlatePos), Reason::kNone);
+    EXPECT_EQ(p.on_joint_state(js(t), ros::Time(t)), Reason::kNone) << p.message();
+  }
+  EXPECT_EQ(sink.n, before + 3);
+}
+
 // ---------------------------------------------------------------- mimic
 
 // test/urdf/gripper_mimic.urdf: shoulder, elbow, wrist and left_finger_joint

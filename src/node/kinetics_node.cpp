@@ -181,7 +181,7 @@ void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::Cons
     ok = true;
   } else if (tf_.canTransform(root, msg->header.frame_id, ros::Time(0))) {
     T = tf_.lookupTransform(root, msg->header.frame_id, ros::Time(0));
-    ok = std::abs((msg->header.stamp - T.header.stamp).toSec()) <= pipeline_->max_age(input);
+    ok = std::abs(seconds_between(msg->header.stamp, T.header.stamp)) <= pipeline_->max_age(input);
   }
   if (!ok) {
     report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));

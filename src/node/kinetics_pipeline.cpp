@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdarg>
+#include <cstdint>
 #include <cstdio>
 #include <stdexcept>
 
@@ -46,6 +47,17 @@ constexpr double kQuatNormTol = 1e-3;
 }  // namespace
 
 const char *reason_name(Reason r) { return kReasonNames[static_cast<int>(r)]; }
+
+double seconds_between(const ros::Time &a, const ros::Time &b) {
+  // both below 2^32 s: the unsigned difference read as signed is exact
+  const int64_t d = static_cast<int64_t>(a.toNSec() - b.toNSec());
+  int64_t sec = d / 1000000000, nsec = d % 1000000000;
+  if (nsec < 0) {
+    nsec += 1000000000;
+    sec--;
+  }
+  return static_cast<double>(sec) + 1e-9 * static_cast<double>(nsec);
+}
 
 KineticsPipeline::KineticsPipeline(ModelPtr model, const PipelineConfig &cfg, OutputSink *sink,
                                    BasePoseSource *base, SteadyClock *clock)
@@ -289,7 +301,7 @@ Reason KineticsPipeline::resolve_names(const sensor_msgs::JointState &js) {
 bool KineticsPipeline::clock_jumped(const ros::Time &now) {
   const bool back = !last_now_.isZero() && now < last_now_;
   if (back) {
-    jump_ = (last_now_ - now).toSec();
+    jump_ = seconds_between(last_now_, now);
     reset();
   }
   last_now_ = now;
@@ -355,7 +367,7 @@ Reason KineticsPipeline::accept_joint_state(const sensor_msgs::JointState &js, c
                ? reject(Reason::kDuplicateStamp, "joint_states: stamp %.9f repeats the previous one",
                         js.header.stamp.toSec())
                : reject(Reason::kOutOfOrder, "joint_states: stamp %.9f is %.6f s before the previous one",
-                        js.header.stamp.toSec(), (last_stamp_ - js.header.stamp).toSec());
+                        js.header.stamp.toSec(), seconds_between(last_stamp_, js.header.stamp));
   // velocity: used when present, of the names' length and finite; otherwise
   // differentiated, which is not a rejection but is made visible
   bool has_qd = !js.velocity.empty();
@@ -423,7 +435,7 @@ Reason KineticsPipeline::release(const ros::Time &now, double steady, bool force
   while (held_size_ > 0) {
     Held &h = held_[held_head_];
     // on both clocks (the header says why)
-    const bool expired = (now - h.arrival).toSec() >= cfg_.wrench_wait &&
+    const bool expired = seconds_between(now, h.arrival) >= cfg_.wrench_wait &&
                          (!clock_ || steady - h.arrival_steady >= cfg_.wrench_wait);
     const Reason pose = !floating_ || h.has_pose ? Reason::kNone : take_pose(held_head_);
     h.has_pose = pose == Reason::kNone;
@@ -538,7 +550,7 @@ Reason KineticsPipeline::process(int slot) {
   Reason event = Reason::kNone;
   double dt = 0.0;  // s since the previous sample (exact: integer nanoseconds)
   if (nsamples_ > 0) {
-    dt = (h.stamp - prev_t_).toSec();
+    dt = seconds_between(h.stamp, prev_t_);
     const long missing = h_ > 0 && dt > 2.0 * h_ ? std::lround(dt / h_) - 1 : 0;
     drops_ += missing;
     if (h_ > 0 && dt > kBreakIntervals * h_) {
@@ -598,8 +610,8 @@ bool KineticsPipeline::align(int input, const ros::Time &t, double w[6]) {
     b = idx;
   }
   const double max_age = in.max_age;
-  const double da = a >= 0 ? (t - in.ring[a].stamp).toSec() : INFINITY;
-  const double db = b >= 0 ? (in.ring[b].stamp - t).toSec() : INFINITY;
+  const double da = a >= 0 ? seconds_between(t, in.ring[a].stamp) : INFINITY;
+  const double db = b >= 0 ? seconds_between(in.ring[b].stamp, t) : INFINITY;
   const bool a_ok = da <= max_age, b_ok = db <= max_age;
   if (!a_ok && !b_ok) return false;
   if (a_ok && b_ok && in.ring[a].link == in.ring[b].link) {
@@ -799,7 +811,7 @@ Reason KineticsPipeline::accept_wrench(int input, const geometry_msgs::WrenchSta
       return t == newest ? reject(Reason::kDuplicateStamp, "wrench '%s': stamp %.9f repeats the previous one", topic,
                                   t.toSec())
                          : reject(Reason::kOutOfOrder, "wrench '%s': stamp %.9f is %.6f s before the previous one",
-                                  topic, t.toSec(), (newest - t).toSec());
+                                  topic, t.toSec(), seconds_between(newest, t));
   }
   WrenchSample &s = in.ring[in.head];
   s.stamp = t;

@@ -170,6 +170,11 @@ enum class Reason {
 };
 const char *reason_name(Reason r);
 
+// a - b in seconds, as ros::Duration::toSec would give, for any two stamps:
+// ros::Time's own difference throws when they are more than 2^31 s apart,
+// and message stamps are whatever a header says.
+double seconds_between(const ros::Time &a, const ros::Time &b);
+
 // Receives every computed sample (the node publishes, the tests inspect).
 class OutputSink {
  public:
