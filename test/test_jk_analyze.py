@@ -773,6 +773,15 @@ class BadInputTest(AnalyzeTest):
         cells[col - 1] = text
         self.edit(path, line, ",".join(cells))
 
+    def test_nul_byte(self):
+        # fuzz_csv found a number cell "0<NUL>junk" read as 0 (strtod stops at
+        # the NUL): a NUL is refused where it is, in a cell and in a name
+        self.edit(self.states, 4, "0.03,0\0junk,0.006")
+        self.expect_error(self.args(), 1, self.states, 4, 2, ["NUL byte"])
+        self.edit(self.states, 4, "0.03,0.003,0.006")
+        self.edit(self.states, 1, "time,q:joint1\0x,q:joint2")
+        self.expect_error(self.args(), 1, self.states, 1, 2, ["NUL byte"])
+
     def test_unknown_joint_column(self):
         self.edit(self.states, 1, "time,q:joint1,q:elbow")
         self.expect_error(self.args(), 1, self.states, 1, 3, ["q:elbow", "unknown joint 'elbow'"])

@@ -1,5 +1,7 @@
 #include "csv.h"
 
+#include <algorithm>
+
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -67,7 +69,8 @@ bool parse_number(const std::string &cell, double *value, std::string *why) {
   }
   char *end = nullptr;
   const double v = std::strtod(cell.c_str(), &end);
-  if (end == cell.c_str() || *end != '\0') {
+  // the whole cell: strtod stops at a NUL, which must not end a number early
+  if (end == cell.c_str() || end != cell.c_str() + cell.size()) {
     *why = "not a number: \"" + cell + "\"";
     return false;
   }
@@ -110,6 +113,15 @@ Table read(const std::string &path) {
   Table t;
   t.file = path;
   if (lines.empty()) throw Error(path, 1, 0, "", "empty file, expected a header row");
+  // a NUL is binary data, never text: refused where it is (it would cut a
+  // name or a number short in C strings)
+  for (std::size_t i = 0; i < lines.size(); i++) {
+    const std::size_t at = lines[i].find('\0');
+    if (at == std::string::npos) continue;
+    const int column = 1 + static_cast<int>(std::count(lines[i].begin(), lines[i].begin() + at, ','));
+    throw Error(path, static_cast<int>(i) + 1, column, "",
+                "NUL byte at character " + std::to_string(at + 1) + ": not a text CSV file");
+  }
   t.names = split(lines[0]);
   for (std::size_t c = 0; c < t.names.size(); c++) {
     if (t.names[c].empty()) t.fail_header(c, "empty column name");
@@ -138,9 +150,9 @@ bool write(std::FILE *out, const Table &t) {
   for (const std::vector<double> &col : t.columns)
     if (col.size() != t.rows()) throw std::invalid_argument("csv::write: ragged columns");
   for (const std::string &name : t.names)
-    if (name.find_first_of(",\"\r\n") != std::string::npos)
+    if (name.find_first_of(",\"\r\n") != std::string::npos || name.find('\0') != std::string::npos)
       throw std::invalid_argument("csv::write: column name \"" + name +
-                                  "\" holds a comma, quote or line break");
+                                  "\" holds a comma, quote, line break or NUL");
   for (std::size_t c = 0; c < t.names.size(); c++)
     if (std::fprintf(out, "%s%s", c ? "," : "", t.names[c].c_str()) < 0) return false;
   if (std::fputc('\n', out) == EOF) return false;
