@@ -108,4 +108,33 @@ TEST(Model, TwoModelsCoexist) {
   EXPECT_EQ(again[0], ga[0]);
 }
 
+// A model with no coordinates (one link, fixed): the neutral configuration
+// is empty, and an empty vector's data() may be NULL (fuzz_urdf found
+// memset(NULL, 0, 0), undefined behaviour, under UBSan).
+TEST(Model, NoCoordinatesNeutralTakesNull) {
+  jk_builder *b = jk_builder_create();
+  jk_link_def root = jk_default_link_def();
+  root.name = "only";
+  root.mass = 1;
+  root.inertia[0] = root.inertia[1] = root.inertia[2] = 0.1;
+  ASSERT_EQ(jk_builder_add_link(b, &root), 0);
+  jkt::Model m(jk_builder_finish(b));
+  jk_builder_destroy(b);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->nq, 0);
+  jk_model_neutral(m.get(), nullptr);
+  // and every algorithm takes its empty arrays as NULL
+  jkt::Data d(jk_data_create(m.get()));
+  EXPECT_EQ(jk_rnea(m.get(), d.get(), nullptr, nullptr, nullptr, nullptr, nullptr), JK_OK) << d->error;
+  EXPECT_EQ(jk_effort_split(m.get(), d.get(), nullptr, nullptr, nullptr, nullptr, nullptr, nullptr, nullptr,
+                            nullptr, nullptr),
+            JK_OK);
+  EXPECT_EQ(jk_gravity(m.get(), d.get(), nullptr, nullptr), JK_OK);
+  EXPECT_EQ(jk_coriolis(m.get(), d.get(), nullptr, nullptr, nullptr), JK_OK);
+  EXPECT_EQ(jk_coriolis_matrix(m.get(), d.get(), nullptr, nullptr, nullptr), JK_OK);
+  EXPECT_EQ(jk_aba(m.get(), d.get(), nullptr, nullptr, nullptr, nullptr, nullptr), JK_OK);
+  EXPECT_EQ(jk_induced(m.get(), d.get(), nullptr, nullptr, nullptr, 0, nullptr, nullptr, nullptr), JK_OK);
+  EXPECT_EQ(jk_rk4(m.get(), d.get(), nullptr, nullptr, nullptr, nullptr, 1e-3, nullptr, nullptr), JK_OK);
+}
+
 }  // namespace

@@ -3,7 +3,8 @@
  * Every algorithm is int jk_xxx(const jk_model *m, jk_data *d, ...): it
  * validates its inputs (sizes are implied by the model; values must be
  * finite), returns JK_OK or a JK_E code with a message in d->error, and makes
- * no heap allocation. Optional inputs may be NULL and then mean zero.
+ * no heap allocation. Optional inputs may be NULL and then mean zero; an
+ * array of length 0 (a model without coordinates) may be NULL.
  *
  * External forces `fext` are (nbody x 6) spatial forces applied ON each body
  * BY the environment, in that body's coordinates about its origin (row 0, the

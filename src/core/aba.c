@@ -136,7 +136,7 @@ static int constrained_fd(const jk_model *m, jk_data *d, const double *qd, const
 int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
            const double *fext, double *qdd) {
   if (!m || !d) return JK_E_ARG;
-  if (!qdd) return jk_fail(d, JK_E_ARG, "output array is NULL");
+  if (!qdd && m->nv) return jk_fail(d, JK_E_ARG, "output array is NULL");
   int rc = jk_joint_kinematics(m, d, q);
   if (!rc && qd) rc = jk_check_finite(d, "qd", qd, m->nv);
   if (!rc && tau) rc = jk_check_finite(d, "tau", tau, m->nv);

@@ -11,7 +11,7 @@
 int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const double *qd,
                        double *Cm) {
   if (!m || !d) return JK_E_ARG;
-  if (!qd || !Cm) return jk_fail(d, JK_E_ARG, "qd and Cm must not be NULL");
+  if ((!qd || !Cm) && m->nv) return jk_fail(d, JK_E_ARG, "qd and Cm must not be NULL");
   int rc = jk_kinematics(m, d, q);
   if (!rc) rc = jk_check_finite(d, "qd", qd, m->nv);
   if (rc) return rc;
@@ -23,7 +23,7 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const dou
   double *Vw = jk_stack_alloc(d, 6 * NB);  /* (nbody x 6) world velocities */
   double *Iw = jk_stack_alloc(d, 10 * NB); /* (nbody x 10) world inertias m, h, I */
   memset(Vw, 0, 6 * sizeof(double));
-  memset(Cm, 0, (size_t)nv * (size_t)nv * sizeof(double));
+  if (nv) memset(Cm, 0, (size_t)nv * (size_t)nv * sizeof(double)); /* Cm NULL when empty */
 
   /* velocities in the world, S and dS/dt = V x S + X dS/dt|body */
   for (int i = 1; i < nb; i++) {

@@ -51,7 +51,7 @@ int jk_check_fext(const jk_model *m, jk_data *d, const double *fext) {
 }
 
 int jk_check_q(const jk_model *m, jk_data *d, const double *q) {
-  if (!q) return jk_fail(d, JK_E_ARG, "q is NULL");
+  if (!q && m->nq) return jk_fail(d, JK_E_ARG, "q is NULL");
   int rc = jk_check_finite(d, "q", q, m->nq);
   if (rc) return rc;
   for (int i = 1; i < m->nbody; i++)

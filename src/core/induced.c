@@ -7,7 +7,8 @@
 int jk_induced(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
                int nw, const int *w_body, const double *w_f, double *out) {
   if (!m || !d) return JK_E_ARG;
-  if (!out || !tau || !qd) return jk_fail(d, JK_E_ARG, "qd, tau and out must not be NULL");
+  if ((!out || !tau || !qd) && m->nv)
+    return jk_fail(d, JK_E_ARG, "qd, tau and out must not be NULL");
   if (nw < 0 || (nw > 0 && (!w_body || !w_f)))
     return jk_fail(d, JK_E_ARG, "%d wrenches but no wrench arrays", nw);
   int nv = m->nv;

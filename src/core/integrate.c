@@ -43,7 +43,8 @@ void jk_integrate_q(const jk_model *m, const double *q, const double *v, double 
 int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
            const double *fext, double dt, double *q_out, double *qd_out) {
   if (!m || !d) return JK_E_ARG;
-  if (!q || !qd || !q_out || !qd_out) return jk_fail(d, JK_E_ARG, "state array is NULL");
+  if (((!q || !q_out) && m->nq) || ((!qd || !qd_out) && m->nv))
+    return jk_fail(d, JK_E_ARG, "state array is NULL");
   if (!isfinite(dt) || dt <= 0) return jk_fail(d, JK_E_ARG, "time step %g is not positive", dt);
   int nv = m->nv, nq = m->nq;
   size_t mark = jk_stack_mark(d);
@@ -52,8 +53,8 @@ int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, con
   double *v2 = k4 + nv, *v3 = v2 + nv, *v4 = v3 + nv, *vs = v4 + nv, *v0 = vs + nv;
   double *qs = v0 + nv, *q0 = qs + nq;
   /* copies so that q_out, qd_out may alias q, qd */
-  memcpy(q0, q, (size_t)nq * sizeof(double));
-  memcpy(v0, qd, (size_t)nv * sizeof(double));
+  if (nq) memcpy(q0, q, (size_t)nq * sizeof(double)); /* NULL when empty */
+  if (nv) memcpy(v0, qd, (size_t)nv * sizeof(double));
   int rc = jk_aba(m, d, q0, v0, tau, fext, k1);
   if (!rc) {
     for (int k = 0; k < nv; k++) v2[k] = v0[k] + 0.5 * dt * k1[k];

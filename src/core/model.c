@@ -79,6 +79,7 @@ int jk_model_q_name(const jk_model *m, int k, char *buf, size_t len) {
 }
 
 void jk_model_neutral(const jk_model *m, double *q) {
+  if (m->nq == 0) return; /* q may then be NULL (an empty vector's data()) */
   memset(q, 0, (size_t)m->nq * sizeof(double));
   for (int i = 1; i < m->nbody; i++)
     if (m->body_jnttype[i] == JK_JOINT_FLOATING) q[m->body_qadr[i] + 6] = 1;

@@ -99,7 +99,7 @@ void jk_rnea_pass(const jk_model *m, const jk_data *d, const double *qd, const d
 static int rnea_checked(const jk_model *m, jk_data *d, const double *q, const double *qd,
                         const double *qdd, const double *fext, int use_gravity, double *tau) {
   if (!m || !d) return JK_E_ARG;
-  if (!tau) return jk_fail(d, JK_E_ARG, "output array is NULL");
+  if (!tau && m->nv) return jk_fail(d, JK_E_ARG, "output array is NULL");
   int rc = jk_joint_kinematics(m, d, q);
   if (!rc) rc = check_inputs(m, d, qd, qdd, fext);
   if (rc) return rc;
@@ -125,7 +125,7 @@ int jk_gravity(const jk_model *m, jk_data *d, const double *q, double *g) {
 }
 
 int jk_coriolis(const jk_model *m, jk_data *d, const double *q, const double *qd, double *c) {
-  if (m && d && !qd) return jk_fail(d, JK_E_ARG, "qd is NULL");
+  if (m && d && !qd && m->nv) return jk_fail(d, JK_E_ARG, "qd is NULL");
   return rnea_checked(m, d, q, qd, NULL, NULL, 0, c);
 }
 
@@ -133,7 +133,7 @@ int jk_effort_split(const jk_model *m, jk_data *d, const double *q, const double
                     const double *qdd, const double *fext, double *tau, double *inertial,
                     double *velocity, double *gravity, double *external) {
   if (!m || !d) return JK_E_ARG;
-  if (!tau) return jk_fail(d, JK_E_ARG, "tau is NULL");
+  if (!tau && m->nv) return jk_fail(d, JK_E_ARG, "tau is NULL");
   int rc = jk_joint_kinematics(m, d, q);
   if (!rc) rc = check_inputs(m, d, qd, qdd, fext);
   if (rc) return rc;
