@@ -14,7 +14,6 @@
 #                       the seed corpus (a short run that keeps nothing)
 #   JK_FUZZ_KEEP=DIR    artifacts and the log under DIR (default: the out dir)
 #   JK_FUZZ_JUNIT=FILE  also write the result as a one-case JUnit XML file
-#   JK_FUZZ_STRICT=1    known, reported bugs crash again (test/fuzz/README.md)
 set -uo pipefail
 cd "$(dirname "$0")/.."
 surface=${1:?usage: scripts/fuzz.sh SURFACE [SECONDS] (urdf csv messages events)}

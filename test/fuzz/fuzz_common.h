@@ -28,22 +28,6 @@
 
 namespace jk_fuzz {
 
-// Known, reported bugs in the code under test are tolerated (the input is
-// dropped) so that fuzzing goes on past them; JK_FUZZ_STRICT=1 in the
-// environment turns each into a crash again (to check a fix against
-// test/fuzz/regressions/). Delete the tolerance once the bug is fixed.
-inline bool strict() {
-  static const bool s = std::getenv("JK_FUZZ_STRICT") != nullptr;
-  return s;
-}
-
-// ros::Time - ros::Time throws std::runtime_error("Duration is out of dual
-// 32-bit range") when the stamps are more than 2^31 s apart; the pipeline
-// subtracts stamps from messages (regressions/messages/, events/).
-inline bool is_duration_range_error(const std::exception &e) {
-  return std::string(e.what()).find("Duration is out of dual 32-bit range") != std::string::npos;
-}
-
 inline std::string slurp(const std::string &path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {

@@ -161,13 +161,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     return 0;
   }
   check_table(t);
-  // a NUL byte belongs in no cell: strtod stops at it, so "1<NUL>junk" is
-  // read as 1, and csv::write truncates a name at it
-  // (regressions/csv/nul_*.csv; tolerated unless JK_FUZZ_STRICT)
-  if (text.find('\0') != std::string::npos) {
-    JK_FUZZ_CHECK(!jk_fuzz::strict(), "csv::read accepted a file with a NUL byte");
-    return 0;
-  }
+  // a NUL byte belongs in no cell: strtod stopped at it, so "1<NUL>junk"
+  // was read as 1, and csv::write cut a name at it (regressions/csv/nul_*.csv)
+  JK_FUZZ_CHECK(text.find('\0') == std::string::npos, "csv::read accepted a file with a NUL byte");
   check_round_trip(t);
   const std::string header = text.substr(0, text.find('\n'));
   const bool wrenches = t.find("fx:foot") >= 0 || header.find("fx:") != std::string::npos;

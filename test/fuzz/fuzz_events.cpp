@@ -97,21 +97,14 @@ struct Harness {
     w.header.frame_id.reserve(32);
   }
 
-  bool broken = false;  // a known (tolerated) exception: the input is dropped
-
   template <class F>
   void call(bool count_allocs, F f) {
-    if (broken) return;
     g_allocs = 0;
     g_counting = count_allocs;
     try {
       f();
     } catch (const std::exception &e) {
       g_counting = false;
-      if (jk_fuzz::is_duration_range_error(e) && !jk_fuzz::strict()) {
-        broken = true;  // known, reported: the pipeline's state is undefined now
-        return;
-      }
       JK_FUZZ_CHECK(false, "exception from the pipeline: %s", e.what());
     }
     g_counting = false;
@@ -216,7 +209,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
 
   const double regular_w[6] = {0.3, -0.2, 0.1, 5.0, -3.0, 12.0};
   int events = 0;
-  while (fdp.remaining_bytes() > 0 && events++ < 1000 && !h.broken) {
+  while (fdp.remaining_bytes() > 0 && events++ < 1000) {
     switch (fdp.ConsumeIntegralInRange<int>(0, 9)) {
       case 0:
       case 1: {  // joint state
@@ -311,11 +304,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
     }
   }
 
-  if (h.broken) return 0;
   // no stall: after a reset, a regular stream produces outputs again
   h.call(false, [&] { h.p->reset(); });
-  // room ahead, else ROS time jumps back (by less than 2^31 s: see
-  // is_duration_range_error)
+  // room ahead of the stamps, else ROS time jumps back
   if (h.stamp > kMaxNs - 10 * kSec) h.stamp -= 2000000000LL * kSec;
   h.now = std::max(h.now, h.stamp);
   const long before = h.p->outputs();
@@ -331,7 +322,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       std::fprintf(stderr, "recovery %d: stamp %.9f outputs %ld: %s\n", k, h.js.header.stamp.toSec(),
                    h.p->outputs(), h.p->message());
   }
-  if (h.broken) return 0;
   JK_FUZZ_CHECK(h.p->outputs() > before,
                 "no output after a reset and %d regular samples (last: %s; cutoff %g, rate %g, "
                 "wait %g, skip %d)",

@@ -145,7 +145,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
       }
       if (kind & 0x40) p.poll(now);
     } catch (const std::exception &e) {
-      if (jk_fuzz::is_duration_range_error(e) && !jk_fuzz::strict()) return 0;  // known, reported
       JK_FUZZ_CHECK(false, "exception from the pipeline: %s", e.what());
     }
     if (!now.isZero()) last_now = now;

@@ -42,13 +42,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size) {
                 "sizes nbody %d nq %d nv %d", m->nbody, m->nq, m->nv);
   jk_data *d = jk_data_create(m.get());
   JK_FUZZ_CHECK(d != nullptr, "jk_data_create failed for a model that loaded");
-  // A model without coordinates (nq = nv = 0, e.g. one link) makes an empty
-  // vector's data() NULL, and the core calls memset(NULL, 0, 0) on it: UB
-  // (regressions/urdf/zero_dof_memset_null.urdf). The arrays get one spare
-  // element so the fuzzer gets past it; JK_FUZZ_STRICT=1 in the
-  // environment passes the NULLs (to reproduce that regression).
-  const int pad = jk_fuzz::strict() ? 0 : 1;
-  std::vector<double> q(m->nq + pad), zero(m->nv + pad, 0.0), tau(m->nv + pad, -1.0);
+  // a model without coordinates (one link) passes empty vectors, whose
+  // data() may be NULL (the core once did memset(NULL, 0, 0) on it:
+  // regressions/urdf/zero_dof_memset_null.urdf)
+  std::vector<double> q(m->nq), zero(m->nv, 0.0), tau(m->nv, -1.0);
   jk_model_neutral(m.get(), q.data());
   JK_FUZZ_CHECK(std::all_of(q.begin(), q.begin() + m->nq, [](double x) { return std::isfinite(x); }), "neutral configuration not finite");
   const int rc = jk_rnea(m.get(), d, q.data(), zero.data(), zero.data(), nullptr, tau.data());
