@@ -4,6 +4,8 @@
 # catkin_pkg), hence /usr/bin first. The main build's devel space is devel/
 # at the top: rosrun ignores every executable below <package>/build/, and so
 # also finds exactly one of each (other builds, e.g. build/asan, stay hidden).
+# JK_BUILD_TARGETS (space-separated) builds only those targets and what they
+# need, e.g. the demo's programs without the test suite.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -15,4 +17,5 @@ mkdir -p "$build"
 cmake -S . -B "$build" -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCATKIN_ENABLE_TESTING=ON "${devel[@]}" "$@" \
   >"$build/configure.log" 2>&1 ||
   { cat "$build/configure.log" >&2; exit 1; }
-cmake --build "$build" -j"$(nproc)"
+# shellcheck disable=SC2086  # the target list is split on purpose
+cmake --build "$build" -j"$(nproc)" ${JK_BUILD_TARGETS:+--target $JK_BUILD_TARGETS}

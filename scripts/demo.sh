@@ -15,7 +15,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
-scripts/build.sh build
+# what the demo runs, not the test suite (scripts/test.sh builds that)
+JK_BUILD_TARGETS="jk_simulator joint_kinetics_node jk_analyze joint_kinetics_generate_messages" \
+  scripts/build.sh build
 # shellcheck source=scripts/ros_env.sh
 source scripts/ros_env.sh
 mkdir -p out
