@@ -313,15 +313,49 @@ TEST(Pipeline, HeldJointStateIsReleasedAfterWrenchWait) {
   cfg.wrenches = {{"hand_wrench", "hand"}};
   jk::KineticsPipeline p(arm(), cfg, &sink);
   ASSERT_EQ(p.on_wrench(0, wrench(50.0, "hand", kHandWrench), ros::Time(50.0), nullptr, nullptr), Reason::kNone);
+  EXPECT_EQ(p.wrench_samples(0), 1);
   ASSERT_EQ(p.on_joint_state(joint_state(50.01, kPose), ros::Time(50.01)), Reason::kNone);
   EXPECT_EQ(sink.n, 0);
+  EXPECT_EQ(p.held(), 1);
   p.poll(ros::Time(50.013));
   EXPECT_EQ(sink.n, 0);
   p.poll(ros::Time(50.016));  // waited 6 ms: released with the 10 ms old sample
   EXPECT_EQ(sink.n, 1);
+  EXPECT_EQ(p.held(), 0);
   Oracle o;
   o.add_link_wrench("hand", kHandWrench);
   expect_efforts(p.efforts().effort, o.static_efforts(kPose));
+}
+
+// The buffers are bounded: joint states waiting for a wrench that never
+// comes fill the held queue to kHeldCapacity, then each new one releases the
+// oldest early (kHeldOverflow, counted, and that sample is published under
+// the stale policy); an input keeps its newest kWrenchCapacity samples.
+TEST(Pipeline, HeldQueueAndWrenchRingAreBounded) {
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.sample_rate_hz = 1000.0;
+  cfg.wrench_wait = 10.0;  // longer than the test: only overflow releases
+  cfg.wrenches = {{"hand_wrench", "hand"}};
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  const int cap = jk::KineticsPipeline::kHeldCapacity, extra = 5;
+  ASSERT_EQ(p.on_wrench(0, wrench(1.0, "hand", kHandWrench), ros::Time(1.0), nullptr, nullptr), Reason::kNone);
+  for (int i = 0; i < cap + extra; i++) {
+    const double t = 1.001 + 0.001 * i;
+    const Reason r = p.on_joint_state(joint_state(t, kPose), ros::Time(t));
+    EXPECT_EQ(r, i < cap ? Reason::kNone : Reason::kHeldOverflow) << i << ": " << p.message();
+    EXPECT_EQ(p.held(), std::min(i + 1, cap));
+  }
+  EXPECT_EQ(p.count(Reason::kHeldOverflow), extra);
+  EXPECT_EQ(sink.n, extra);  // the oldest, released early
+  const int ring = jk::KineticsPipeline::kWrenchCapacity;
+  for (int i = 0; i < ring + 100; i++) {
+    const double t = 2.0 + 1e-4 * i;
+    p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr);
+    EXPECT_EQ(p.wrench_samples(0), std::min(i + 2, ring));
+  }
+  EXPECT_EQ(p.held(), 0);  // every held joint state now has its wrench
+  EXPECT_EQ(sink.n, cap + extra);
 }
 
 // The wait (node: std::chrono::steady_clock) set by hand: deterministic.

@@ -258,6 +258,10 @@ class KineticsPipeline {
   long outputs() const { return outputs_; }
   long drops() const { return drops_; }          // joint states missing in timing breaks
   long stale(int input) const { return inputs_[input].stale; }
+  // fill of the fixed-size buffers: joint states waiting for wrenches (at
+  // most kHeldCapacity) and the samples kept of an input (kWrenchCapacity)
+  int held() const { return held_size_; }
+  int wrench_samples(int input) const { return inputs_[input].size; }
   double delay_seconds() const { return delay_; }
   double sample_interval() const { return h_; }  // s, 0 until known (warm-up)
   const jk_model &model() const { return *model_; }

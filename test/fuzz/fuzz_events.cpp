@@ -128,6 +128,13 @@ struct Harness {
       counts[r] = c;
     }
     JK_FUZZ_CHECK(sink.n == outputs, "the sink got %ld outputs, outputs() is %ld", sink.n, outputs);
+    // buffers stay bounded (and, with the allocation count above, never grow)
+    JK_FUZZ_CHECK(p->held() >= 0 && p->held() <= jk::KineticsPipeline::kHeldCapacity, "%d held",
+                  p->held());
+    for (int i = 0; i < 2; i++)
+      JK_FUZZ_CHECK(p->wrench_samples(i) >= 0 &&
+                        p->wrench_samples(i) <= jk::KineticsPipeline::kWrenchCapacity,
+                    "input %d keeps %d samples", i, p->wrench_samples(i));
     JK_FUZZ_CHECK(outputs <= joint_states, "%ld outputs from %ld joint states", outputs, joint_states);
     JK_FUZZ_CHECK(std::isfinite(p->sample_interval()) && p->sample_interval() >= 0,
                   "sample_interval() %g", p->sample_interval());
