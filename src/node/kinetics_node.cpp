@@ -228,6 +228,9 @@ void KineticsNode::on_output() {
   compute_sum_ += dt;
   compute_max_ = std::max(compute_max_, dt);
   compute_n_++;
+  size_t bin = 0;
+  while (bin < kComputeBins.size() && 1e6 * dt > kComputeBins[bin]) bin++;
+  compute_hist_[bin]++;
   if (tripped_) ROS_INFO("joint_kinetics_node: joint states valid again, publishing");
   tripped_ = false;
   last_output_ = now;
@@ -298,6 +301,14 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
   stat.add("last problem", p.message());
   stat.addf("compute time mean (us)", "%.1f", compute_n_ ? 1e6 * compute_sum_ / compute_n_ : 0.0);
   stat.addf("compute time max (us)", "%.1f", 1e6 * compute_max_);
+  std::string hist;  // "<=5: n, <=10: n, ..., >1000: n"
+  for (size_t b = 0; b <= kComputeBins.size(); b++) {
+    char bin[48];
+    std::snprintf(bin, sizeof bin, "%s%s%g: %ld", b ? ", " : "", b < kComputeBins.size() ? "<=" : ">",
+                  kComputeBins[b < kComputeBins.size() ? b : b - 1], compute_hist_[b]);
+    hist += bin;
+  }
+  stat.add("compute time histogram (us, total)", hist);
   stat.addf("sample interval (s)", "%.6f", p.sample_interval());
   stat.addf("filter delay (s)", "%.6f", p.delay_seconds());
   js_count_ = 0;

@@ -63,6 +63,10 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   std::vector<long> wrench_count_;
   double compute_sum_ = 0, compute_max_ = 0;  // s
   long compute_n_ = 0;
+  // compute times since the start, by upper bound kComputeBins[b] (us; the
+  // last bin is everything above)
+  static constexpr std::array<double, 8> kComputeBins{{5, 10, 20, 50, 100, 200, 500, 1000}};
+  std::array<long, kComputeBins.size() + 1> compute_hist_{};
   std::array<Clock::time_point, static_cast<int>(Reason::kCount)> last_warn_{};
 };
 

@@ -1,4 +1,5 @@
-// jk_latency --target NAME --rate HZ [--duration S] [--warmup S] [--drain S] [--samples FILE]:
+// jk_latency --target NAME --rate HZ [--duration S] [--warmup S] [--drain S] [--samples FILE]
+//            [--wrench LINK ...]:
 // end-to-end latency through a node that subscribes `joint_states` and
 // republishes each sample on `joint_efforts` with the input's header.stamp
 // (joint_kinetics_node with cutoff_hz 0, or topic_tools relay: the floor).
@@ -7,7 +8,10 @@
 // stdout: one line, "<target> <rate_hz> median_us p99_us max_us sent received lost"
 // (NAME is only the label). --samples FILE also writes every received
 // sample's latency (us, one per line, in publish order) so that a caller can
-// pool several runs. Notes and errors go to stderr; exit status 1 when
+// pool several runs. --wrench LINK (repeatable) also publishes, before each
+// joint state and with its stamp, a geometry_msgs/WrenchStamped in LINK's
+// frame on `wrench_<i>` (i = 0, 1, ... in the order given): the load of a
+// node with wrench inputs (scripts/soak.sh). Notes and errors go to stderr; exit status 1 when
 // nothing subscribes to joint_states or nothing comes back (10 s each) or
 // FILE cannot be written, 2 for a bad command line.
 //
@@ -32,6 +36,7 @@
 #include <vector>
 
 #include <ros/ros.h>
+#include <geometry_msgs/WrenchStamped.h>
 #include <sensor_msgs/JointState.h>
 #include <urdf/model.h>
 
@@ -39,13 +44,14 @@ namespace {
 
 struct Options {
   std::string target, samples;
+  std::vector<std::string> wrench_links;
   double rate = 0, duration = 60, warmup = 2, drain = 1;
 };
 
 [[noreturn]] void usage(const char *what) {
   std::fprintf(stderr,
                "jk_latency: %s\nusage: jk_latency --target NAME --rate HZ [--duration S] [--warmup S] "
-               "[--drain S] [--samples FILE]\n",
+               "[--drain S] [--samples FILE] [--wrench LINK ...]\n",
                what);
   std::exit(2);
 }
@@ -62,6 +68,10 @@ Options parse(int argc, char **argv) {
     }
     if (key == "--samples") {
       o.samples = val;
+      continue;
+    }
+    if (key == "--wrench") {
+      o.wrench_links.push_back(val);
       continue;
     }
     char *end = nullptr;
@@ -164,6 +174,12 @@ int main(int argc, char **argv) {
   // queues hold 2 s: neither end of the measurement is what drops
   const uint32_t queue = static_cast<uint32_t>(std::ceil(2 * opt.rate)) + 16;
   ros::Publisher pub = nh.advertise<sensor_msgs::JointState>("joint_states", queue);
+  std::vector<ros::Publisher> wrench_pubs;
+  std::vector<geometry_msgs::WrenchStamped> wrenches(opt.wrench_links.size());
+  for (size_t i = 0; i < opt.wrench_links.size(); i++) {
+    wrench_pubs.push_back(nh.advertise<geometry_msgs::WrenchStamped>("wrench_" + std::to_string(i), queue));
+    wrenches[i].header.frame_id = opt.wrench_links[i];
+  }
   ros::Subscriber sub = nh.subscribe<sensor_msgs::JointState>(
       "joint_efforts", queue, [&rec](const sensor_msgs::JointState::ConstPtr &m) { on_output(rec, m); },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
@@ -226,6 +242,14 @@ int main(int argc, char **argv) {
     js.header.stamp = stamp;
     rec.stamp[n] = stamp;
     rec.count.store(n + 1, std::memory_order_release);
+    for (size_t i = 0; i < wrenches.size(); i++) {  // a slowly turning load, a few N
+      wrenches[i].header.stamp = stamp;
+      wrenches[i].wrench.force.x = 5.0 * std::cos(t + static_cast<double>(i));
+      wrenches[i].wrench.force.y = 5.0 * std::sin(t + static_cast<double>(i));
+      wrenches[i].wrench.force.z = -10.0;
+      wrenches[i].wrench.torque.z = 0.2 * std::sin(2 * t);
+      wrench_pubs[i].publish(wrenches[i]);
+    }
     pub.publish(js);
     if (phase == kMeasuring) sent++;
 
