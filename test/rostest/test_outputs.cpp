@@ -343,6 +343,13 @@ TEST_F(Outputs, EveryTopicPublishedWithSaneContent) {
     EXPECT_EQ(value(*s, "sample interval (s)"), kStep);
     EXPECT_EQ(value(*s, "filter delay (s)"), 0.0);
     EXPECT_GE(value(*s, "compute time max (us)"), value(*s, "compute time mean (us)"));
+    // the histogram counts every output since the start: "<=5: n, ..., >1000: n"
+    const std::string hist = jkr::status_value(*s, "compute time histogram (us, total)");
+    long counted = 0, bins = 0;
+    for (size_t at = hist.find(": "); at != std::string::npos; at = hist.find(": ", at + 2), bins++)
+      counted += std::atol(hist.c_str() + at + 2);
+    EXPECT_EQ(bins, 9) << hist;
+    EXPECT_EQ(counted, static_cast<long>(value(*s, "outputs (total)"))) << hist;
     rates = rates || (value(*s, "joint_states rate (Hz)") > 0 && value(*s, "hand_wrench rate (Hz)") > 0 &&
                       value(*s, "output rate (Hz)") > 0 && value(*s, "compute time mean (us)") > 0);
   }
