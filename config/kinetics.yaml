@@ -69,10 +69,15 @@ sample_rate_hz: 0.0
 # interpolated linearly; a single one within it is used as it is.
 wrench_max_age: 0.05
 
-# What a stale wrench input means: "zero" = no contact (zero wrench, counted
-# and warned), "skip" = publish nothing for that joint state. An old wrench
-# is never reused beyond wrench_max_age.
-stale_wrench: zero
+# What a stale wrench input means: "skip" = publish nothing for that joint
+# state (counted and warned), "zero" = no contact (zero wrench, counted and
+# warned). A force plate that stops publishing is not a foot in swing (a
+# plate under a foot in swing still publishes its near-zero force): taking
+# its silence for zero load would publish wrong moments with only a warning
+# to show for it, so the default withholds them. Choose "zero" only for an
+# input that really falls silent when nothing touches it. An old wrench is
+# never reused beyond wrench_max_age.
+stale_wrench: skip
 
 # Seconds a joint state may wait for every wrench input to have a
 # sample at or after its stamp (and, with world_frame, for its base pose on

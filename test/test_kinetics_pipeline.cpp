@@ -269,6 +269,24 @@ TEST(Pipeline, StaleWrenchIsZeroOrSkippedNeverReused) {
   }
 }
 
+// The default withholds the outputs of a joint state whose wrench input is
+// stale: a plate that falls silent is not a foot in swing.
+TEST(Pipeline, StaleWrenchWithholdsTheOutputsByDefault) {
+  EXPECT_TRUE(jk::PipelineConfig().stale_skip);
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.wrenches = {{"hand_wrench", "hand"}};
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  ASSERT_EQ(p.on_wrench(0, wrench(10.0, "hand", kHandWrench), ros::Time(10.0), nullptr, nullptr), Reason::kNone);
+  EXPECT_EQ(p.on_joint_state(joint_state(10.0, kPose), ros::Time(10.0)), Reason::kNone);
+  EXPECT_EQ(sink.n, 1);
+  // the plate falls silent: 1 s later nothing is within max_age
+  EXPECT_EQ(p.on_joint_state(joint_state(11.0, kPose), ros::Time(11.0)), Reason::kStaleWrench);
+  EXPECT_EQ(sink.n, 1);
+  EXPECT_EQ(p.stale(0), 1);
+  EXPECT_NE(std::string(p.message()).find("nothing published"), std::string::npos) << p.message();
+}
+
 TEST(Pipeline, KilohertzWrenchInterpolatedAtHundredHertzStamps) {
   CountingSink sink;
   jk::PipelineConfig cfg;
@@ -336,6 +354,7 @@ TEST(Pipeline, HeldQueueAndWrenchRingAreBounded) {
   jk::PipelineConfig cfg;
   cfg.sample_rate_hz = 1000.0;
   cfg.wrench_wait = 10.0;  // longer than the test: only overflow releases
+  cfg.stale_skip = false;  // a released sample is published, stale or not
   cfg.wrenches = {{"hand_wrench", "hand"}};
   jk::KineticsPipeline p(arm(), cfg, &sink);
   const int cap = jk::KineticsPipeline::kHeldCapacity, extra = 5;
@@ -968,6 +987,7 @@ TEST(Pipeline, HugeInputsNeverPublishNonFiniteAndTheStreamRecovers) {
 TEST(Pipeline, EachWrenchInputHasItsOwnMaxAge) {
   CountingSink sink;
   jk::PipelineConfig cfg = two_inputs();
+  cfg.stale_skip = false;  // each input's staleness shows as its zero
   cfg.wrenches[0].max_age = 0.005;
   cfg.wrenches[1].max_age = 0.1;
   jk::KineticsPipeline p(arm(), cfg, &sink);

@@ -338,6 +338,7 @@ TEST(MovingBase, StandingStillResidualIsZeroWithBalancingForceAndWeightWithout) 
   for (Case cs : {kPlate, kSole, kNone}) {
     jk::PipelineConfig cfg = moving();
     cfg.wrenches = {{"grf", "foot_r"}};
+    cfg.stale_skip = false;  // "without": no ground force sample is no contact
     cfg.publish_induced = true;
     CountingSink sink;
     jk::KineticsPipeline p(floating_file("lower_limb.urdf"), cfg, &sink, &base);

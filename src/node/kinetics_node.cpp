@@ -67,7 +67,7 @@ PipelineConfig read_config(const ros::NodeHandle &pnh) {
   pnh.param("filter_order", c.filter_order, c.filter_order);
   pnh.param("sample_rate_hz", c.sample_rate_hz, c.sample_rate_hz);
   pnh.param("wrench_max_age", c.wrench_max_age, c.wrench_max_age);
-  std::string stale = "zero";
+  std::string stale = "skip";
   pnh.param("stale_wrench", stale, stale);
   if (stale != "zero" && stale != "skip")
     throw std::invalid_argument(pnh.resolveName("stale_wrench") + ": '" + stale + "', must be zero or skip");

@@ -131,7 +131,7 @@ struct PipelineConfig {
   int filter_order = 2;         // 1..JK_BUTTER_MAX_ORDER
   double sample_rate_hz = 0.0;  // 0 = median of the first kRateWindow intervals
   double wrench_max_age = 0.05; // s: candidates lie within this of the stamp (per input: max_age)
-  bool stale_skip = false;      // stale wrench: false "zero", true "skip"
+  bool stale_skip = true;       // stale wrench: true "skip" (the default), false "zero"
   double wrench_wait = 0.0;     // s a joint state may wait for wrenches (steady clock and ROS time)
   bool publish_induced = false; // fill InducedAccelerations (moving base: + "base_residual")
   double marker_scale = 0.01;   // marker length per unit effort, m/(N*m) (m/N)
