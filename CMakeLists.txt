@@ -79,13 +79,21 @@ endif()
 if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
+  # A test program test/<name>.cpp, linked with the libraries named after the
+  # name (jk_kdl_compare for KDL as an oracle).
   function(jk_test name)
-    add_executable(${name} test/${name}.cpp ${ARGN})
-    target_link_libraries(${name} jk_adapter GTest::gtest GTest::gtest_main pthread)
-    target_include_directories(${name} PRIVATE test src/tools ${orocos_kdl_INCLUDE_DIRS})
+    add_executable(${name} test/${name}.cpp)
+    target_link_libraries(${name} jk_adapter ${ARGN} GTest::gtest GTest::gtest_main pthread)
+    target_include_directories(${name} PRIVATE test)
     target_compile_definitions(${name} PRIVATE JK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     add_test(NAME ${name} COMMAND ${name} --gtest_output=xml:${CMAKE_BINARY_DIR}/test_results/${name}.xml)
   endfunction()
+
+  # Orocos KDL as an oracle (test/kdl_compare.h)
+  add_library(jk_kdl_compare STATIC test/kdl_compare.cpp src/tools/kdl_model.cpp)
+  target_include_directories(jk_kdl_compare PUBLIC test src/tools)
+  target_include_directories(jk_kdl_compare SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS})
+  target_link_libraries(jk_kdl_compare PUBLIC jk_adapter GTest::gtest ${orocos_kdl_LIBRARIES})
 
   jk_test(test_model)
   jk_test(test_two_link)
@@ -96,8 +104,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   jk_test(test_mimic)
   jk_test(test_data)
   jk_test(test_urdf_model)
-  jk_test(test_kdl src/tools/kdl_model.cpp)
-  target_link_libraries(test_kdl ${orocos_kdl_LIBRARIES})
+  jk_test(test_kdl jk_kdl_compare)
   add_test(NAME test_jk_analyze
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze.py
             $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR}
