@@ -79,8 +79,9 @@ endif()
 if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   enable_testing()
   find_package(GTest REQUIRED)
-  # A test program test/<name>.cpp, linked with the libraries named after the
-  # name (jk_kdl_compare for KDL as an oracle).
+  # A test program test/<name>.cpp (the core's: one per source of src/core/,
+  # test_<source>.cpp), linked with the libraries named after the name
+  # (jk_kdl_compare for KDL as an oracle).
   function(jk_test name)
     add_executable(${name} test/${name}.cpp)
     target_link_libraries(${name} jk_adapter ${ARGN} GTest::gtest GTest::gtest_main pthread)
@@ -89,22 +90,30 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     add_test(NAME ${name} COMMAND ${name} --gtest_output=xml:${CMAKE_BINARY_DIR}/test_results/${name}.xml)
   endfunction()
 
-  # Orocos KDL as an oracle (test/kdl_compare.h)
+  # Orocos KDL as an oracle (test/kdl_compare.h) for test_rnea, test_crba,
+  # test_aba and test_kinematics
   add_library(jk_kdl_compare STATIC test/kdl_compare.cpp src/tools/kdl_model.cpp)
   target_include_directories(jk_kdl_compare PUBLIC test src/tools)
   target_include_directories(jk_kdl_compare SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(jk_kdl_compare PUBLIC jk_adapter GTest::gtest ${orocos_kdl_LIBRARIES})
 
+  jk_test(test_builder)
   jk_test(test_model)
-  jk_test(test_two_link)
-  jk_test(test_invariants)
-  jk_test(test_bad_input)
-  jk_test(test_alloc)
+  jk_test(test_data)
+  jk_test(test_kinematics jk_kdl_compare)
+  jk_test(test_rnea jk_kdl_compare)
+  jk_test(test_crba jk_kdl_compare)
+  jk_test(test_aba jk_kdl_compare)
+  jk_test(test_coriolis)
+  jk_test(test_induced)
+  jk_test(test_energy)
+  jk_test(test_integrate)
   jk_test(test_filter)
   jk_test(test_mimic)
-  jk_test(test_data)
+  # the no-allocation proof of every compute function: one program, since it
+  # replaces malloc for the whole program
+  jk_test(test_alloc)
   jk_test(test_urdf_model)
-  jk_test(test_kdl jk_kdl_compare)
   add_test(NAME test_jk_analyze
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze.py
             $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR}

@@ -1,5 +1,9 @@
-// The compute functions make no heap allocation: every allocation is
-// counted while they run (test/alloc_counter.h).
+// The no-allocation proof for the whole core, in one program because it
+// replaces malloc for the whole program (test/alloc_counter.h): every
+// compute function of kinematics.c, rnea.c, energy.c, coriolis.c, crba.c,
+// aba.c, induced.c, integrate.c and filter.c, and an error path, runs with
+// every allocation counted and every return code checked (a call that
+// returned early would allocate nothing and prove nothing).
 #include "jk_test_util.h"
 
 extern "C" {

@@ -1,6 +1,8 @@
-// jk_data (src/core/data.c): every field means one thing whatever ran last,
-// and the stack every algorithm takes its temporaries from is given back and
-// never outgrown, on random models of every joint type (mimic joints too).
+// src/core/data.c: jk_data. Oracles: on random models of every joint type
+// (mimic joints too), every field means one thing whatever ran last (the
+// reactions jk_rnea leaves are the same after every other algorithm), and
+// the stack every algorithm takes its temporaries from is given back (also on
+// the error path) and never outgrown.
 #include "jk_test_util.h"
 
 #include <algorithm>

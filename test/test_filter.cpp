@@ -1,7 +1,7 @@
-// Tests for include/jk/filter.h. Oracles: the analytic Butterworth magnitude,
-// the analytic DC group delay, H(e^jw) evaluated here from the coefficients
-// with std::complex, closed-form derivatives of polynomials and sin, Winter's
-// published correction factor.
+// src/core/filter.c (include/jk/filter.h). Oracles: the analytic
+// Butterworth magnitude, the analytic DC group delay, H(e^jw) evaluated here
+// from the coefficients with std::complex, closed-form derivatives of
+// polynomials and sin, Winter's published correction factor.
 #include <gtest/gtest.h>
 
 #include <algorithm>

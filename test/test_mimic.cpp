@@ -3,7 +3,8 @@
 // a fixed joint there, no mimic involved); the constrained forward dynamics
 // satisfy the inverse dynamics of the tree projected on the independent
 // coordinates (virtual work); a passive mimic model conserves the energy of
-// the tree under RK4.
+// the tree under RK4. (The builder's mimic errors: test_builder,
+// Builder.MimicErrorsNameTheJoints.)
 #include "jk_test_util.h"
 
 #include <algorithm>
@@ -266,60 +267,6 @@ TEST(Mimic, PassiveMotionConservesEnergy) {
   EXPECT_GT(std::fabs(q[0] - 0.4), 0.01);  // it moved
   EXPECT_NEAR(q[2], -q[1], 1e-12);         // and kept the coupling
   EXPECT_NEAR(qd[2], -qd[1], 1e-12);
-}
-
-// A builder holding base -j1- a -j2- b -j3- c, j3 of type `last`, the others
-// of type `type`.
-jk_builder *chain3(jk_joint_type type, jk_joint_type last, const char *j3) {
-  jk_builder *b = jk_builder_create();
-  jk_link_def l = jk_default_link_def();
-  l.name = "base";
-  jk_builder_add_link(b, &l);
-  const char *names[] = {"a", "b", "c"}, *joints[] = {"j1", "j2", j3};
-  for (int i = 0; i < 3; i++) {
-    l = jk_default_link_def();
-    l.name = names[i];
-    l.parent = i;
-    l.joint_name = joints[i];
-    l.joint_type = i == 2 ? last : type;
-    l.mass = 1;
-    l.inertia[0] = l.inertia[1] = l.inertia[2] = 0.1;
-    EXPECT_GE(jk_builder_add_link(b, &l), 0) << jk_builder_error(b);
-  }
-  return b;
-}
-
-TEST(Mimic, BuilderErrorsNameTheJoints) {
-  struct Case {
-    const char *joint, *master;
-    double mult;
-    int code_at_set;  // JK_OK: the error comes from finish
-    const char *mentions;
-  };
-  const Case cases[] = {
-      {"j2", "nope", 1, JK_OK, "'nope' is not a joint"},
-      {"j2", "weld", 1, JK_OK, "'weld' is a fixed joint"},
-      {"j2", "j2", 1, JK_E_JOINT, "mimics itself"},
-      {"j2", "j1", NAN, JK_E_NONFINITE, "not finite"},
-      {"", "j1", 1, JK_E_NAME, "empty"},
-  };
-  for (const Case &c : cases) {
-    jk_builder *b = chain3(JK_JOINT_REVOLUTE, JK_JOINT_FIXED, "weld");
-    EXPECT_EQ(jk_builder_set_mimic(b, c.joint, c.master, c.mult, 0), c.code_at_set) << c.mentions;
-    if (c.code_at_set == JK_OK) EXPECT_EQ(jk_builder_finish(b), nullptr) << c.mentions;
-    EXPECT_NE(std::string(jk_builder_error(b)).find(c.mentions), std::string::npos)
-        << c.mentions << ": " << jk_builder_error(b);
-    jk_builder_destroy(b);
-  }
-  // a cycle, and a second definition for one joint
-  jk_builder *b = chain3(JK_JOINT_PRISMATIC, JK_JOINT_PRISMATIC, "j3");
-  ASSERT_EQ(jk_builder_set_mimic(b, "j1", "j2", 1, 0), JK_OK);
-  ASSERT_EQ(jk_builder_set_mimic(b, "j2", "j3", 1, 0), JK_OK);
-  ASSERT_EQ(jk_builder_set_mimic(b, "j3", "j1", 1, 0), JK_OK);
-  EXPECT_EQ(jk_builder_set_mimic(b, "j3", "j2", 1, 0), JK_E_NAME);
-  EXPECT_EQ(jk_builder_finish(b), nullptr);
-  EXPECT_NE(std::string(jk_builder_error(b)).find("cycle"), std::string::npos) << jk_builder_error(b);
-  jk_builder_destroy(b);
 }
 
 }  // namespace

@@ -1,4 +1,9 @@
-// Model building: body/link bookkeeping, welding of fixed joints, names.
+// src/core/model.c: the model's sizes and bookkeeping (bodies, links,
+// coordinates), joint and link names, the floating root's world body, the
+// neutral configuration, models side by side, and a model without
+// coordinates taken by every algorithm with NULL arrays. Oracles: the sizes
+// and names of hand-built models, counted by hand. (Building and welding:
+// test_builder.)
 #include "jk_test_util.h"
 
 namespace {
@@ -17,60 +22,6 @@ TEST(Model, TwoLinkShape) {
   char buf[64];
   ASSERT_EQ(jk_model_dof_name(m.get(), 1, buf, sizeof buf), JK_OK);
   EXPECT_STREQ(buf, "joint2");
-}
-
-// A link welded by a fixed joint adds its mass and inertia to its parent
-// body (parallel-axis theorem, computed here by hand) and stays a frame.
-TEST(Model, FixedJointWeldsMassIntoParent) {
-  jk_builder *b = jk_builder_create();
-  jk_link_def root = jk_default_link_def();
-  root.name = "base";
-  jk_builder_add_link(b, &root);
-  jk_link_def a = jk_default_link_def();
-  a.name = "arm";
-  a.parent = 0;
-  a.joint_name = "shoulder";
-  a.joint_type = JK_JOINT_REVOLUTE;
-  a.mass = 2;
-  a.com[0] = 0.1;
-  a.inertia[0] = a.inertia[1] = a.inertia[2] = 0.01;
-  ASSERT_EQ(jk_builder_add_link(b, &a), 1);
-  jk_link_def t = jk_default_link_def();
-  t.name = "tool";
-  t.parent = 1;
-  t.joint_name = "tool_mount";
-  t.joint_type = JK_JOINT_FIXED;
-  t.joint_pos[1] = 0.3;
-  // rotated 90 degrees about z
-  double Rz[9] = {0, -1, 0, 1, 0, 0, 0, 0, 1};
-  for (int k = 0; k < 9; k++) t.joint_rot[k] = Rz[k];
-  t.mass = 1;
-  t.com[0] = 0.2;  // in tool frame: (0, 0.3 + 0.2, 0) in arm frame
-  t.inertia[0] = 0.02;
-  t.inertia[1] = 0.03;
-  t.inertia[2] = 0.04;
-  ASSERT_EQ(jk_builder_add_link(b, &t), 2);
-  jk_model *m = jk_builder_finish(b);
-  ASSERT_NE(m, nullptr) << jk_builder_error(b);
-  jk_builder_destroy(b);
-  EXPECT_EQ(m->nbody, 2);
-  EXPECT_EQ(m->nlink, 3);
-  EXPECT_EQ(m->link_body[2], 1);
-  EXPECT_DOUBLE_EQ(m->body_mass[1], 3);
-  // mass * com: 2 (0.1, 0, 0) + 1 (0, 0.5, 0)
-  EXPECT_NEAR(m->body_mcom[3], 0.2, 1e-15);
-  EXPECT_NEAR(m->body_mcom[4], 0.5, 1e-15);
-  // inertia about the arm origin: arm: Ic + m (|c|^2 1 - c c^T); tool: the
-  // rotated central inertia diag(0.03, 0.02, 0.04) + 1 * S((0, 0.5, 0))
-  const double *I = m->body_inertia + 6;
-  EXPECT_NEAR(I[0], 0.01 + 0 + 0.03 + 0.25, 1e-14);
-  EXPECT_NEAR(I[1], 0.01 + 2 * 0.01 + 0.02 + 0, 1e-14);
-  EXPECT_NEAR(I[2], 0.01 + 2 * 0.01 + 0.04 + 0.25, 1e-14);
-  EXPECT_NEAR(I[3], 0, 1e-14);
-  // the tool frame sits at (0, 0.3, 0) rotated by Rz in the arm's body
-  EXPECT_NEAR(m->link_pos[3 * 2 + 1], 0.3, 1e-15);
-  EXPECT_NEAR(m->link_rot[9 * 2 + 1], -1, 1e-15);
-  jk_model_destroy(m);
 }
 
 TEST(Model, FloatingRootAddsWorldBody) {

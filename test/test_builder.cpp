@@ -1,5 +1,12 @@
-// Bad input at the edges of the core: each case, its error code and a
-// message that names the link, joint or argument.
+// src/core/builder.c (and the error texts of errors.c): jk_builder_*, the
+// model a list of link definitions becomes. Oracles: each bad link refused
+// with its code and a message naming the link, joint or argument; the root
+// rules; fixed joints welded into their parent body (mass, centre of mass and
+// inertia by the parallel-axis theorem, computed by hand); the inertia
+// checked per body after welding, never for the world body (refused when it
+// breaks the mathematics, a warning when only physically impossible) and
+// repaired on request (by hand); mimic definitions refused by the joints'
+// names (cycles, unknown or fixed masters, a joint mimicking itself).
 #include "jk_test_util.h"
 
 #include <algorithm>
@@ -35,7 +42,7 @@ jk_builder *base_and_arm(jk_link_def *arm) {
   return b;
 }
 
-TEST(BadInput, BuilderRejectsEachBadLink) {
+TEST(Builder, RejectsEachBadLink) {
   const BuilderCase cases[] = {
       {"empty name", [](jk_link_def &d) { d.name = ""; }, JK_E_NAME, "empty name"},
       {"duplicate link", [](jk_link_def &d) { d.name = "base"; }, JK_E_NAME, "'base'"},
@@ -90,7 +97,7 @@ jk_model *finish_arm(const std::function<void(jk_link_def &)> &spoil, int repair
   return m;
 }
 
-TEST(BadInput, BuilderChecksEachBodyInertia) {
+TEST(Builder, ChecksEachBodyInertia) {
   const BodyCase cases[] = {
       {"negative inertia", [](jk_link_def &d) { d.inertia[0] = -0.1; }, true, "link 'arm'"},
       {"indefinite products", [](jk_link_def &d) { d.inertia[3] = 0.5; }, true, "positive semi-definite"},
@@ -116,7 +123,7 @@ TEST(BadInput, BuilderChecksEachBodyInertia) {
 // repair_inertia: the rotational inertia about the com becomes trace / 3
 // times the identity (here com = (0.2, 0, 0), mass 2: body inertia about the
 // origin = mean 1 + 2 (|c|^2 1 - c c^T), by hand), and says so.
-TEST(BadInput, BuilderRepairsInertiaOnRequest) {
+TEST(Builder, RepairsInertiaOnRequest) {
   struct Case {
     const char *what;
     double I[6];
@@ -147,7 +154,7 @@ TEST(BadInput, BuilderRepairsInertiaOnRequest) {
 // sensor's rounded-off numbers) welded into a heavy body passes, and so does
 // a dummy inertia on the root link of a fixed base (body 0, the world),
 // which is checked when that link moves (floating base).
-TEST(BadInput, BuilderChecksCompositesNotLinks) {
+TEST(Builder, ChecksCompositesNotLinks) {
   for (jk_joint_type base : {JK_JOINT_FIXED, JK_JOINT_FLOATING}) {
     jk_builder *b = jk_builder_create();
     jk_link_def root = jk_default_link_def();
@@ -187,7 +194,7 @@ TEST(BadInput, BuilderChecksCompositesNotLinks) {
   }
 }
 
-TEST(BadInput, BuilderRootRules) {
+TEST(Builder, RootRules) {
   jk_builder *b = jk_builder_create();
   EXPECT_EQ(jk_builder_finish(b), nullptr);
   EXPECT_NE(std::string(jk_builder_error(b)).find("no links"), std::string::npos);
@@ -204,94 +211,112 @@ TEST(BadInput, BuilderRootRules) {
   jk_builder_destroy(b);
 }
 
-TEST(BadInput, AlgorithmsRejectNonFiniteInputs) {
-  std::mt19937 rng(21);
-  auto m = jkt::random_model(rng, 4, 1 | 8, true);
-  jkt::Data d(jk_data_create(m.get()));
-  const jk_model *M = m.get();
-  jk_data *D = d.get();
-  auto q = jkt::random_q(rng, M);
-  std::vector<double> qd(M->nv, 0.1), qdd(M->nv, 0.2), tau(M->nv, 1), out(M->nv * (M->nv + 3)),
-      fext(6 * M->nbody, 0.0), Cm(M->nv * M->nv);
-  auto expect = [&](int rc, int code, const char *mentions) {
-    EXPECT_EQ(rc, code) << D->error;
-    EXPECT_NE(std::string(D->error).find(mentions), std::string::npos) << D->error;
-  };
-  // NaN in q at a non-quaternion coordinate
-  auto bad_q = q;
-  bad_q[M->nq - 1] = kNaN;
-  char want[32];
-  snprintf(want, sizeof want, "q[%d]", M->nq - 1);
-  expect(jk_rnea(M, D, bad_q.data(), qd.data(), qdd.data(), nullptr, tau.data()), JK_E_NONFINITE, want);
-  expect(jk_crba(M, D, bad_q.data()), JK_E_NONFINITE, want);
-  expect(jk_aba(M, D, bad_q.data(), qd.data(), tau.data(), nullptr, qdd.data()), JK_E_NONFINITE, want);
-  expect(jk_gravity(M, D, bad_q.data(), tau.data()), JK_E_NONFINITE, want);
-  expect(jk_energy(M, D, bad_q.data(), qd.data(), nullptr, nullptr), JK_E_NONFINITE, want);
-  // non-unit quaternion of the floating root
-  auto bad_quat = q;
-  bad_quat[3] += 0.5;
-  expect(jk_kinematics(M, D, bad_quat.data()), JK_E_ARG, "quaternion");
-  // Inf qd, NaN qdd, NaN tau, NaN fext
-  auto bad_v = qd;
-  bad_v[2] = kInf;
-  expect(jk_rnea(M, D, q.data(), bad_v.data(), qdd.data(), nullptr, tau.data()), JK_E_NONFINITE, "qd[2]");
-  expect(jk_coriolis(M, D, q.data(), bad_v.data(), tau.data()), JK_E_NONFINITE, "qd[2]");
-  expect(jk_coriolis_matrix(M, D, q.data(), bad_v.data(), Cm.data()), JK_E_NONFINITE, "qd[2]");
-  expect(jk_energy(M, D, q.data(), bad_v.data(), nullptr, nullptr), JK_E_NONFINITE, "qd[2]");
-  auto bad_a = qdd;
-  bad_a[1] = kNaN;
-  expect(jk_rnea(M, D, q.data(), qd.data(), bad_a.data(), nullptr, tau.data()), JK_E_NONFINITE, "qdd[1]");
-  auto bad_t = tau;
-  bad_t[0] = kNaN;
-  expect(jk_aba(M, D, q.data(), qd.data(), bad_t.data(), nullptr, qdd.data()), JK_E_NONFINITE, "tau[0]");
-  expect(jk_induced(M, D, q.data(), qd.data(), bad_t.data(), 0, nullptr, nullptr, out.data()), JK_E_NONFINITE,
-         "tau[0]");
-  fext[6 * 2 + 4] = kNaN;
-  expect(jk_rnea(M, D, q.data(), qd.data(), qdd.data(), fext.data(), tau.data()), JK_E_NONFINITE, "body 2");
-  expect(jk_aba(M, D, q.data(), qd.data(), tau.data(), fext.data(), qdd.data()), JK_E_NONFINITE, "body 2");
-  // NULL outputs and bad arguments
-  expect(jk_rnea(M, D, q.data(), qd.data(), qdd.data(), nullptr, nullptr), JK_E_ARG, "NULL");
-  expect(jk_kinematics(M, D, nullptr), JK_E_ARG, "q is NULL");
-  int body = 99;
-  double wf[6] = {0};
-  expect(jk_induced(M, D, q.data(), qd.data(), tau.data(), 1, &body, wf, out.data()), JK_E_ARG, "body 99");
-  expect(jk_rk4(M, D, q.data(), qd.data(), tau.data(), nullptr, 0.0, q.data(), qd.data()), JK_E_ARG,
-         "time step");
-  EXPECT_EQ(jk_rnea(nullptr, D, q.data(), qd.data(), qdd.data(), nullptr, tau.data()), JK_E_ARG);
-  double f3[3] = {kNaN, 0, 0}, fb[6];
-  EXPECT_EQ(jk_wrench_world(M, D, 1, f3, nullptr, nullptr, fb), JK_E_NONFINITE);
-  EXPECT_EQ(jk_wrench_world(M, D, M->nbody, wf, nullptr, nullptr, fb), JK_E_ARG);
-  EXPECT_EQ(jk_wrench_link(M, -1, wf, fb), JK_E_ARG);
-  // a good call afterwards clears nothing it should not: it succeeds
-  EXPECT_EQ(jk_rnea(M, D, q.data(), qd.data(), qdd.data(), nullptr, tau.data()), JK_OK);
-}
-
-// A revolute joint whose subtree is massless has no inertia about its axis:
-// forward dynamics must refuse it by name rather than divide by zero.
-TEST(BadInput, SingularModelIsNamed) {
+// A link welded by a fixed joint adds its mass and inertia to its parent
+// body (parallel-axis theorem, computed here by hand) and stays a frame.
+TEST(Builder, FixedJointWeldsMassIntoParent) {
   jk_builder *b = jk_builder_create();
   jk_link_def root = jk_default_link_def();
   root.name = "base";
   jk_builder_add_link(b, &root);
-  jk_link_def d = jk_default_link_def();
-  d.name = "ghost";
-  d.parent = 0;
-  d.joint_name = "ghost_joint";
-  d.joint_type = JK_JOINT_REVOLUTE;
-  jk_builder_add_link(b, &d);
+  jk_link_def a = jk_default_link_def();
+  a.name = "arm";
+  a.parent = 0;
+  a.joint_name = "shoulder";
+  a.joint_type = JK_JOINT_REVOLUTE;
+  a.mass = 2;
+  a.com[0] = 0.1;
+  a.inertia[0] = a.inertia[1] = a.inertia[2] = 0.01;
+  ASSERT_EQ(jk_builder_add_link(b, &a), 1);
+  jk_link_def t = jk_default_link_def();
+  t.name = "tool";
+  t.parent = 1;
+  t.joint_name = "tool_mount";
+  t.joint_type = JK_JOINT_FIXED;
+  t.joint_pos[1] = 0.3;
+  // rotated 90 degrees about z
+  double Rz[9] = {0, -1, 0, 1, 0, 0, 0, 0, 1};
+  for (int k = 0; k < 9; k++) t.joint_rot[k] = Rz[k];
+  t.mass = 1;
+  t.com[0] = 0.2;  // in tool frame: (0, 0.3 + 0.2, 0) in arm frame
+  t.inertia[0] = 0.02;
+  t.inertia[1] = 0.03;
+  t.inertia[2] = 0.04;
+  ASSERT_EQ(jk_builder_add_link(b, &t), 2);
   jk_model *m = jk_builder_finish(b);
+  ASSERT_NE(m, nullptr) << jk_builder_error(b);
   jk_builder_destroy(b);
-  ASSERT_NE(m, nullptr);
-  jk_data *data = jk_data_create(m);
-  double q = 0.3, qd = 0, tau = 1, qdd = 0;
-  EXPECT_EQ(jk_aba(m, data, &q, &qd, &tau, nullptr, &qdd), JK_E_SINGULAR);
-  EXPECT_NE(std::string(data->error).find("ghost_joint"), std::string::npos) << data->error;
-  EXPECT_EQ(qdd, 0.0);
-  ASSERT_EQ(jk_crba(m, data, &q), JK_OK);
-  EXPECT_EQ(jk_factor(m, data), JK_E_SINGULAR);
-  EXPECT_NE(std::string(data->error).find("ghost_joint"), std::string::npos) << data->error;
-  jk_data_destroy(data);
+  EXPECT_EQ(m->nbody, 2);
+  EXPECT_EQ(m->nlink, 3);
+  EXPECT_EQ(m->link_body[2], 1);
+  EXPECT_DOUBLE_EQ(m->body_mass[1], 3);
+  // mass * com: 2 (0.1, 0, 0) + 1 (0, 0.5, 0)
+  EXPECT_NEAR(m->body_mcom[3], 0.2, 1e-15);
+  EXPECT_NEAR(m->body_mcom[4], 0.5, 1e-15);
+  // inertia about the arm origin: arm: Ic + m (|c|^2 1 - c c^T); tool: the
+  // rotated central inertia diag(0.03, 0.02, 0.04) + 1 * S((0, 0.5, 0))
+  const double *I = m->body_inertia + 6;
+  EXPECT_NEAR(I[0], 0.01 + 0 + 0.03 + 0.25, 1e-14);
+  EXPECT_NEAR(I[1], 0.01 + 2 * 0.01 + 0.02 + 0, 1e-14);
+  EXPECT_NEAR(I[2], 0.01 + 2 * 0.01 + 0.04 + 0.25, 1e-14);
+  EXPECT_NEAR(I[3], 0, 1e-14);
+  // the tool frame sits at (0, 0.3, 0) rotated by Rz in the arm's body
+  EXPECT_NEAR(m->link_pos[3 * 2 + 1], 0.3, 1e-15);
+  EXPECT_NEAR(m->link_rot[9 * 2 + 1], -1, 1e-15);
   jk_model_destroy(m);
+}
+
+// A builder holding base -j1- a -j2- b -j3- c, j3 of type `last`, the others
+// of type `type`.
+jk_builder *chain3(jk_joint_type type, jk_joint_type last, const char *j3) {
+  jk_builder *b = jk_builder_create();
+  jk_link_def l = jk_default_link_def();
+  l.name = "base";
+  jk_builder_add_link(b, &l);
+  const char *names[] = {"a", "b", "c"}, *joints[] = {"j1", "j2", j3};
+  for (int i = 0; i < 3; i++) {
+    l = jk_default_link_def();
+    l.name = names[i];
+    l.parent = i;
+    l.joint_name = joints[i];
+    l.joint_type = i == 2 ? last : type;
+    l.mass = 1;
+    l.inertia[0] = l.inertia[1] = l.inertia[2] = 0.1;
+    EXPECT_GE(jk_builder_add_link(b, &l), 0) << jk_builder_error(b);
+  }
+  return b;
+}
+
+TEST(Builder, MimicErrorsNameTheJoints) {
+  struct Case {
+    const char *joint, *master;
+    double mult;
+    int code_at_set;  // JK_OK: the error comes from finish
+    const char *mentions;
+  };
+  const Case cases[] = {
+      {"j2", "nope", 1, JK_OK, "'nope' is not a joint"},
+      {"j2", "weld", 1, JK_OK, "'weld' is a fixed joint"},
+      {"j2", "j2", 1, JK_E_JOINT, "mimics itself"},
+      {"j2", "j1", NAN, JK_E_NONFINITE, "not finite"},
+      {"", "j1", 1, JK_E_NAME, "empty"},
+  };
+  for (const Case &c : cases) {
+    jk_builder *b = chain3(JK_JOINT_REVOLUTE, JK_JOINT_FIXED, "weld");
+    EXPECT_EQ(jk_builder_set_mimic(b, c.joint, c.master, c.mult, 0), c.code_at_set) << c.mentions;
+    if (c.code_at_set == JK_OK) EXPECT_EQ(jk_builder_finish(b), nullptr) << c.mentions;
+    EXPECT_NE(std::string(jk_builder_error(b)).find(c.mentions), std::string::npos)
+        << c.mentions << ": " << jk_builder_error(b);
+    jk_builder_destroy(b);
+  }
+  // a cycle, and a second definition for one joint
+  jk_builder *b = chain3(JK_JOINT_PRISMATIC, JK_JOINT_PRISMATIC, "j3");
+  ASSERT_EQ(jk_builder_set_mimic(b, "j1", "j2", 1, 0), JK_OK);
+  ASSERT_EQ(jk_builder_set_mimic(b, "j2", "j3", 1, 0), JK_OK);
+  ASSERT_EQ(jk_builder_set_mimic(b, "j3", "j1", 1, 0), JK_OK);
+  EXPECT_EQ(jk_builder_set_mimic(b, "j3", "j2", 1, 0), JK_E_NAME);
+  EXPECT_EQ(jk_builder_finish(b), nullptr);
+  EXPECT_NE(std::string(jk_builder_error(b)).find("cycle"), std::string::npos) << jk_builder_error(b);
+  jk_builder_destroy(b);
 }
 
 }  // namespace
