@@ -48,6 +48,13 @@ target_include_directories(jk_adapter PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(jk_adapter PUBLIC jk_core ${catkin_LIBRARIES} ${urdfdom_LIBRARIES} tinyxml2)
 target_compile_options(jk_adapter PRIVATE -Wall -Wextra -Wpedantic)
 
+# the warnings of every test program, of the node and of the simulator
+# (src/node/node.cmake, src/sim/sim.cmake); errors with JK_WERROR
+set(JK_WARNINGS -Wall -Wextra -Wpedantic)
+if(JK_WERROR)
+  list(APPEND JK_WARNINGS -Werror)
+endif()
+
 # 3. node
 include(src/node/node.cmake)
 include(src/sim/sim.cmake)
@@ -87,6 +94,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     target_link_libraries(${name} jk_adapter ${ARGN} GTest::gtest GTest::gtest_main pthread)
     target_include_directories(${name} PRIVATE test)
     target_compile_definitions(${name} PRIVATE JK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    target_compile_options(${name} PRIVATE ${JK_WARNINGS})
     add_test(NAME ${name} COMMAND ${name} --gtest_output=xml:${CMAKE_BINARY_DIR}/test_results/${name}.xml)
   endfunction()
 
@@ -96,6 +104,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   target_include_directories(jk_kdl_compare PUBLIC test src/tools)
   target_include_directories(jk_kdl_compare SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(jk_kdl_compare PUBLIC jk_adapter GTest::gtest ${orocos_kdl_LIBRARIES})
+  target_compile_options(jk_kdl_compare PRIVATE ${JK_WARNINGS})
 
   jk_test(test_builder)
   jk_test(test_model)

@@ -149,7 +149,10 @@ inline std::vector<double> random_q(std::mt19937 &rng, const jk_model *m) {
   for (int i = 1; i < m->nbody; i++)
     if (m->body_jnttype[i] == JK_JOINT_FLOATING) {
       double *qu = q.data() + m->body_qadr[i] + 3, s = 0;
-      for (int k = 0; k < 4; k++) s += (qu[k] = nd(rng)) * qu[k];
+      for (int k = 0; k < 4; k++) {
+        qu[k] = nd(rng);
+        s += qu[k] * qu[k];
+      }
       for (int k = 0; k < 4; k++) qu[k] /= std::sqrt(s);
     }
   return q;

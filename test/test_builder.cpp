@@ -114,7 +114,9 @@ TEST(Builder, ChecksEachBodyInertia) {
       EXPECT_NE(text.find(c.mentions), std::string::npos) << c.what << ": " << text;
     else
       EXPECT_EQ(text, "") << c.what;
-    if (!c.refused) EXPECT_NE(warnings.find(*c.mentions ? "'arm'" : ""), std::string::npos);
+    if (!c.refused) {
+      EXPECT_NE(warnings.find(*c.mentions ? "'arm'" : ""), std::string::npos);
+    }
     jk_model_destroy(m);
   }
   EXPECT_STRNE(jk_strerror(JK_E_INERTIA), "unknown error");
@@ -303,7 +305,9 @@ TEST(Builder, MimicErrorsNameTheJoints) {
   for (const Case &c : cases) {
     jk_builder *b = chain3(JK_JOINT_REVOLUTE, JK_JOINT_FIXED, "weld");
     EXPECT_EQ(jk_builder_set_mimic(b, c.joint, c.master, c.mult, 0), c.code_at_set) << c.mentions;
-    if (c.code_at_set == JK_OK) EXPECT_EQ(jk_builder_finish(b), nullptr) << c.mentions;
+    if (c.code_at_set == JK_OK) {
+      EXPECT_EQ(jk_builder_finish(b), nullptr) << c.mentions;
+    }
     EXPECT_NE(std::string(jk_builder_error(b)).find(c.mentions), std::string::npos)
         << c.mentions << ": " << jk_builder_error(b);
     jk_builder_destroy(b);

@@ -53,7 +53,9 @@ jkt::Model three_links(bool weld, double theta) {
     }
     EXPECT_GE(jk_builder_add_link(b, &d), 0) << jk_builder_error(b);
   }
-  if (!weld) EXPECT_EQ(jk_builder_set_mimic(b, "j2", "j1", 0.0, theta), JK_OK);
+  if (!weld) {
+    EXPECT_EQ(jk_builder_set_mimic(b, "j2", "j1", 0.0, theta), JK_OK);
+  }
   jk_model *m = jk_builder_finish(b);
   EXPECT_NE(m, nullptr) << jk_builder_error(b);
   jk_builder_destroy(b);
@@ -175,19 +177,23 @@ TEST(Mimic, ForwardDynamicsSatisfyProjectedInverseDynamics) {
     std::vector<double> qdd(nv), back(nv);
     ASSERT_EQ(jk_aba(m.get(), d.get(), q.data(), qd.data(), tau.data(), fext.data(), qdd.data()), JK_OK)
         << d->error;
-    for (int i = 1; i < m->nbody; i++)
-      if (m->body_mimic[i] >= 0)
+    for (int i = 1; i < m->nbody; i++) {
+      if (m->body_mimic[i] >= 0) {
         EXPECT_NEAR(qdd[m->body_dofadr[i]],
                     m->body_mimic_mult[i] * qdd[m->body_dofadr[m->body_mimic[i]]],
                     kRel * (1 + std::fabs(qdd[m->body_dofadr[i]])));
+      }
+    }
     ASSERT_EQ(jk_rnea(m.get(), d.get(), q.data(), qd.data(), qdd.data(), fext.data(), back.data()), JK_OK);
     std::vector<double> folded = tau;
     jk_mimic_fold(m.get(), folded.data());
     jk_mimic_fold(m.get(), back.data());
     const double scale = 1 + jkt::max_abs(folded);
-    for (int k = 0; k < nv; k++)
-      if (m->body_mimic[m->dof_body[k]] < 0)
+    for (int k = 0; k < nv; k++) {
+      if (m->body_mimic[m->dof_body[k]] < 0) {
         EXPECT_NEAR(back[k], folded[k], kRel * scale * 10) << "trial " << trial << " dof " << k;
+      }
+    }
 
     // virtual work: the folded efforts do the power of the full ones
     double p_full = 0, p_folded = 0;
