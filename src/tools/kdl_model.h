@@ -1,8 +1,9 @@
 /* Orocos KDL's view of a URDF model beside ours: loading a KDL::Tree with
  * kdl_parser and converting joint vectors, mass matrices and external wrenches
- * between KDL's conventions and the C core's. Shared by test_kdl (KDL as an
- * independent oracle) and jk_bench (KDL timed side by side). Test/tool code:
- * it allocates freely and reports errors by throwing std::runtime_error.
+ * between KDL's conventions and the C core's. Shared by the tests' KDL
+ * comparisons (test/kdl_compare.h: KDL as an independent oracle) and jk_bench
+ * (KDL timed side by side). Test/tool code: it allocates freely and reports
+ * errors by throwing std::runtime_error.
  *
  * KDL conventions, read from orocos_kdl 1.5.1 and kdl_parser 1.14 sources:
  * - kdl_parser makes one KDL::Segment per non-root URDF link, named after the
@@ -22,7 +23,7 @@
  * - f_ext sign: TreeIdSolver_RNE::rne_step computes the net force on each
  *   segment as f = I a + v x* (I v) - f_ext (ChainIdSolver_RNE and hence
  *   ChainFdSolver_RNE the same), i.e. f_ext is the wrench applied ON the
- *   segment BY the environment -- the same sense as our fext. test_kdl checks
+ *   segment BY the environment -- the same sense as our fext. test_rnea checks
  *   this on a one-link case with a hand-computed effort.
  * - Gravity: a Vector given to the solver constructors, acting in the root
  *   frame (entered as the base acceleration -g, as in our core).
