@@ -7,6 +7,12 @@ endif()
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
+# JK_VERSION (package.xml), JK_SOVERSION (the libraries' ABI version)
+include(cmake/jk_version.cmake)
+# jk_core and jk_adapter: shared (installed, linked by other packages) or
+# static (-DJK_SHARED=OFF)
+option(JK_SHARED "Build jk_core and jk_adapter as shared libraries" ON)
+
 option(JK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(JK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
@@ -43,10 +49,16 @@ catkin_package(
 add_subdirectory(src/core)
 
 # 2. adapter: urdfdom -> jk_model (C++, no ROS topics)
-add_library(jk_adapter STATIC src/adapter/urdf_model.cpp)
-target_include_directories(jk_adapter PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(jk_adapter PUBLIC jk_core ${catkin_LIBRARIES} ${urdfdom_LIBRARIES} tinyxml2)
+# Links urdfdom (its model types are in the public header) and, privately,
+# tinyxml2; not catkin_LIBRARIES (urdf, kdl_parser, ...), which the adapter
+# does not use: the targets that do link them themselves.
+add_library(jk_adapter ${JK_LIBRARY_TYPE} src/adapter/urdf_model.cpp)
+target_include_directories(jk_adapter PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_include_directories(jk_adapter SYSTEM PUBLIC ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(jk_adapter PUBLIC jk_core ${urdfdom_LIBRARIES} PRIVATE tinyxml2)
 target_compile_options(jk_adapter PRIVATE -Wall -Wextra -Wpedantic)
+set_target_properties(jk_adapter PROPERTIES VERSION ${JK_VERSION} SOVERSION ${JK_SOVERSION})
 
 # the warnings of every test program, of the node and of the simulator
 # (src/node/node.cmake, src/sim/sim.cmake); errors with JK_WERROR
@@ -66,7 +78,7 @@ target_compile_options(jk_analyze PRIVATE -Wall -Wextra -Wpedantic)
 
 add_executable(jk_bench src/tools/jk_bench.cpp src/tools/kdl_model.cpp)
 target_include_directories(jk_bench PRIVATE src/tools ${orocos_kdl_INCLUDE_DIRS})
-target_link_libraries(jk_bench jk_adapter ${orocos_kdl_LIBRARIES} ${catkin_LIBRARIES})
+target_link_libraries(jk_bench jk_adapter ${orocos_kdl_LIBRARIES} ${catkin_LIBRARIES} tinyxml2)
 target_compile_options(jk_bench PRIVATE -Wall -Wextra)
 target_compile_definitions(jk_bench PRIVATE JK_URDF_DIR="${CMAKE_CURRENT_SOURCE_DIR}/urdf")
 # MuJoCo (Debian libmujoco-dev) for the mj_* lines, optional. Not through
@@ -93,6 +105,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     add_executable(${name} test/${name}.cpp)
     target_link_libraries(${name} jk_adapter ${ARGN} GTest::gtest GTest::gtest_main pthread)
     target_include_directories(${name} PRIVATE test)
+    target_include_directories(${name} SYSTEM PRIVATE ${catkin_INCLUDE_DIRS})
     target_compile_definitions(${name} PRIVATE JK_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
     target_compile_options(${name} PRIVATE ${JK_WARNINGS})
     add_test(NAME ${name} COMMAND ${name} --gtest_output=xml:${CMAKE_BINARY_DIR}/test_results/${name}.xml)
@@ -102,8 +115,9 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # test_aba and test_kinematics
   add_library(jk_kdl_compare STATIC test/kdl_compare.cpp src/tools/kdl_model.cpp)
   target_include_directories(jk_kdl_compare PUBLIC test src/tools)
-  target_include_directories(jk_kdl_compare SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS})
-  target_link_libraries(jk_kdl_compare PUBLIC jk_adapter GTest::gtest ${orocos_kdl_LIBRARIES})
+  target_include_directories(jk_kdl_compare SYSTEM PUBLIC ${orocos_kdl_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
+  # kdl_parser and urdf are in catkin_LIBRARIES, which the adapter no longer links
+  target_link_libraries(jk_kdl_compare PUBLIC jk_adapter GTest::gtest ${orocos_kdl_LIBRARIES} ${catkin_LIBRARIES})
   target_compile_options(jk_kdl_compare PRIVATE ${JK_WARNINGS})
 
   jk_test(test_builder)

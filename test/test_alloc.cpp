@@ -23,6 +23,22 @@ TEST(Alloc, HookCountsAllocations) {
   EXPECT_EQ(g_allocs.load(), 1);
 }
 
+TEST(Alloc, HookSeesTheCoresAllocations) {
+  // jk_core is a shared library: its malloc calls reach this program's
+  // malloc only through symbol interposition, which this proves (a core
+  // whose allocations went around the hook would pass the test below
+  // whatever it did)
+  std::mt19937 rng(7);
+  auto m = jkt::random_model(rng, 3, 1, false);
+  g_allocs = 0;
+  g_counting = true;
+  jk_data *d = jk_data_create(m.get());
+  g_counting = false;
+  ASSERT_NE(d, nullptr);
+  jk_data_destroy(d);
+  EXPECT_GE(g_allocs.load(), 1) << "jk_data_create's allocation was not counted";
+}
+
 TEST(Alloc, ComputeFunctionsDoNotAllocate) {
   std::mt19937 rng(31);
   auto m = jkt::random_model(rng, 8, 1 | 2 | 4 | 8 | 16, true);

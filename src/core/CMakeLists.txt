@@ -9,14 +9,27 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
 endif()
 
 option(JK_WERROR "Treat warnings as errors in the C core" OFF)
+option(JK_SHARED "Build jk_core and jk_adapter as shared libraries" ON)
+if(NOT JK_VERSION)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/jk_version.cmake)
+endif()
 
-add_library(jk_core STATIC
+if(JK_SHARED)
+  set(JK_LIBRARY_TYPE SHARED)
+else()
+  set(JK_LIBRARY_TYPE STATIC)
+endif()
+add_library(jk_core ${JK_LIBRARY_TYPE}
   errors.c rotation.c builder.c model.c data.c kinematics.c rnea.c crba.c aba.c
   coriolis.c induced.c energy.c integrate.c filter.c mimic.c)
-target_include_directories(jk_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../../include)
+get_filename_component(JK_INCLUDE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../include ABSOLUTE)
+target_include_directories(jk_core PUBLIC
+  $<BUILD_INTERFACE:${JK_INCLUDE_DIR}> $<INSTALL_INTERFACE:include>)
+# libjk_core.so -> libjk_core.so.0 (soname) -> libjk_core.so.0.1.0
 set_target_properties(jk_core PROPERTIES
   C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF
-  POSITION_INDEPENDENT_CODE ON)
+  POSITION_INDEPENDENT_CODE ON
+  VERSION ${JK_VERSION} SOVERSION ${JK_SOVERSION})
 target_compile_options(jk_core PRIVATE
   -Wall -Wextra -Wpedantic -Wmissing-prototypes -Wstrict-prototypes -Wshadow
   -Wdouble-promotion -Wvla)
