@@ -12,6 +12,9 @@ include(cmake/jk_version.cmake)
 # jk_core and jk_adapter: shared (installed, linked by other packages) or
 # static (-DJK_SHARED=OFF)
 option(JK_SHARED "Build jk_core and jk_adapter as shared libraries" ON)
+# installed executables find libjk_*.so beside them without setup.sh
+# (lib/joint_kinetics/ -> lib/); the devel space keeps CMake's build rpath
+set(CMAKE_INSTALL_RPATH "$ORIGIN/..;$ORIGIN")
 
 option(JK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 if(JK_SANITIZE)
@@ -39,10 +42,20 @@ find_package(urdfdom REQUIRED)
 add_message_files(FILES InducedAccelerations.msg JointKinetics.msg JointPowers.msg)
 generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 
+# The libraries other packages link, exported three ways (docs/core.md,
+# "Linking the core from your own code"): catkin's joint_kineticsConfig.cmake
+# (variables, and the imported targets joint_kinetics::<lib> through the
+# CFG_EXTRAS), pkg-config joint_kinetics (catkin's .pc) and jk_core (the C
+# core alone). A new public library (issue 7 section 2's estimator) goes into
+# this list, and is then built, installed and exported with the others.
+set(JK_EXPORTED_LIBRARIES jk_core jk_adapter)
+# DEPENDS urdfdom: the adapter's public header includes urdf_model/model.h
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES jk_core jk_adapter
+  LIBRARIES ${JK_EXPORTED_LIBRARIES}
   CATKIN_DEPENDS message_runtime std_msgs sensor_msgs geometry_msgs
+  DEPENDS urdfdom
+  CFG_EXTRAS joint_kinetics-targets.cmake
 )
 
 # 1. C core (no ROS)
@@ -144,6 +157,31 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   include(test/rostest/rostest.cmake)
 endif()
 
+# install space (the message definitions, generated headers and Python
+# modules are installed by add_message_files / generate_messages; launch,
+# config: src/node/node.cmake; data: src/sim/sim.cmake)
 install(TARGETS jk_analyze jk_bench RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/ DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
 install(DIRECTORY urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# the libraries in lib/ (catkin's place for exported libraries) and their
+# imported targets joint_kinetics::jk_core, joint_kinetics::jk_adapter,
+# loaded by catkin's joint_kineticsConfig.cmake through
+# cmake/joint_kinetics-targets.cmake.installspace.in
+install(TARGETS ${JK_EXPORTED_LIBRARIES} EXPORT joint_kineticsTargets
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION}
+  INCLUDES DESTINATION ${CATKIN_GLOBAL_INCLUDE_DESTINATION})
+install(EXPORT joint_kineticsTargets NAMESPACE joint_kinetics::
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/cmake)
+# pkg-config jk_core: the C core alone (catkin writes joint_kinetics.pc)
+configure_file(cmake/jk_core.pc.in ${CMAKE_CURRENT_BINARY_DIR}/jk_core.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/jk_core.pc
+  DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}/pkgconfig)
+# the Python scripts users run, beside the binaries (rosrun joint_kinetics
+# NAME). Not catkin_install_python: its one rewrite, of a '#!/usr/bin/env
+# python' line, does not apply to our '#!/usr/bin/python3', and the relay
+# it puts into the devel space would give rosrun two plot_kinetics.py there
+# (the relay and scripts/ itself), where it now finds one.
+install(PROGRAMS scripts/compare_truth.py scripts/plot_kinetics.py scripts/make_example_trial.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -5,6 +5,7 @@
     data/leg3_trial_wrenches.csv  1000 Hz: time, fx: fy: fz: px: py: pz: on link foot
 
 Usage: /usr/bin/python3 scripts/make_example_trial.py [OUT_DIR]   (default: data/)
+       rosrun joint_kinetics make_example_trial.py OUT_DIR     (installed: OUT_DIR needed)
 Deterministic: the same files every run (fixed seed, stdlib random).
 
 What it is. A SYNTHETIC stance phase of level walking, shaped like typical
@@ -133,8 +134,13 @@ def write(path, names, columns):
 
 
 def main():
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
-        os.path.dirname(os.path.abspath(__file__)), "..", "data")
+    here = os.path.dirname(os.path.abspath(__file__))
+    if len(sys.argv) > 1:
+        out = sys.argv[1]
+    elif os.path.exists(os.path.join(here, "..", "package.xml")):  # the source tree's scripts/
+        out = os.path.join(here, "..", "data")
+    else:  # installed in lib/joint_kinetics/: no data/ of ours beside it
+        sys.exit("make_example_trial.py: give OUT_DIR (the default, data/, is the source tree's)")
     os.makedirs(out, exist_ok=True)
     rng = random.Random(SEED)
     noise = lambda sd, n: np.array([rng.gauss(0.0, sd) for _ in range(n)])
