@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
 # The whole test suite: installs the Debian packages, builds with warnings as
-# errors, runs every test under ctest, then the C core's tests again under
-# AddressSanitizer + UndefinedBehaviorSanitizer, then each libFuzzer harness
-# (test/fuzz) for 20 s. Last line: "N passed, M failed"
+# errors, runs every test under ctest, then installs the build and builds and
+# runs a catkin package, a plain CMake project and a pkg-config build against
+# the install space only (test/downstream/run.sh), then the C core's tests
+# again under AddressSanitizer + UndefinedBehaviorSanitizer, then each
+# libFuzzer harness (test/fuzz) for 20 s. Last line: "N passed, M failed"
 # (individual test cases over all runs).
 set -uo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh || exit 1
 export PATH=/usr/bin:$PATH
 status=0
-rm -rf build/test_results build/asan/test_results
+rm -rf build/test_results build/asan/test_results build/downstream
 scripts/build.sh build -DJK_WERROR=ON || exit 1
 ctest --test-dir build --output-on-failure -j2 || status=1
+# the install space (build/downstream/install) as other packages use it: one
+# test case per check in build/downstream/test_results
+test/downstream/run.sh build || status=1
 # sanitizers: everything but the allocation counters, the tests named
 # *_alloc (they replace malloc, which ASan owns)
 scripts/build.sh build/asan -DJK_SANITIZE=ON -DJK_WERROR=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo || exit 1
@@ -37,5 +42,6 @@ else
   status=1
 fi
 rm -rf "$fuzz_tmp"
-/usr/bin/python3 scripts/test_summary.py build/test_results build/asan/test_results build/fuzz/test_results || status=1
+/usr/bin/python3 scripts/test_summary.py build/test_results build/downstream/test_results \
+  build/asan/test_results build/fuzz/test_results || status=1
 exit $status
