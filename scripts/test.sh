@@ -14,8 +14,8 @@ status=0
 rm -rf build/test_results build/asan/test_results build/downstream
 scripts/build.sh build -DJK_WERROR=ON || exit 1
 ctest --test-dir build --output-on-failure -j2 || status=1
-# the install space (build/downstream/install) as other packages use it: one
-# test case per check in build/downstream/test_results
+# the install space (a temporary prefix outside the tree) as other packages
+# use it: one test case per check in build/downstream/test_results
 test/downstream/run.sh build || status=1
 # sanitizers: everything but the allocation counters, the tests named
 # *_alloc (they replace malloc, which ASan owns)

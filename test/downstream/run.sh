@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The install space as another package sees it (scripts/test.sh runs this
 # after the main ctest run, on its build/):
-#   install          configures BUILD with CMAKE_INSTALL_PREFIX=BUILD/downstream/install
-#                    (catkin writes that prefix into setup.sh, the CMake config
-#                    and the .pc, so it is configured, not only given to
-#                    cmake --install), emptied first, and runs the install target;
-#                    checks that the expected files are there
+#   install          configures BUILD with CMAKE_INSTALL_PREFIX=PREFIX (catkin
+#                    writes the prefix into setup.sh, the CMake config and the
+#                    .pc, so it is configured, not only given to cmake
+#                    --install) and runs the install target into an emptied
+#                    PREFIX; checks that the expected files are there
 #   catkin_consumer  test/downstream/catkin_consumer (a catkin package:
 #                    find_package(catkin REQUIRED COMPONENTS joint_kinetics))
 #                    configured, built and run in an environment with nothing
@@ -18,21 +18,28 @@
 #   roslaunch        roslaunch joint_kinetics kinetics.launch from the prefix
 #                    on a private master (test/downstream/launch_check.sh)
 # Each check prints one line and writes one JUnit XML test case,
-# BUILD/downstream/test_results/install_<check>.xml; a check not reached
-# stays written as failed. Exit status 1 if any failed.
+# BUILD/downstream/test_results/install_<check>.xml (logs beside it); a check
+# not reached stays written as failed. Exit status 1 if any failed.
 #   test/downstream/run.sh [BUILD]     (default build; port: JK_INSTALL_PORT, default 11511)
+# PREFIX and the consumers' builds are in ${TMPDIR:-/tmp}/jk_install-<hash of
+# this checkout>/, removed afterwards (JK_KEEP_INSTALL=1 keeps them): never
+# below the source tree, where roslaunch in the devel space would find every
+# installed launch file a second time; one fixed path per checkout, so that
+# BUILD's CMAKE_INSTALL_PREFIX stays the same from run to run.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 src=$PWD
 build=$(cd "${1:-build}" && pwd) || exit 1
-work=$build/downstream
+logs=$build/downstream
+results=$logs/test_results
+work=${TMPDIR:-/tmp}/jk_install-$(printf %s "$src" | md5sum | cut -c1-8)
 prefix=$work/install
-results=$work/test_results
 checks=(install catkin_consumer plain_cmake plain_pkgconfig roslaunch)
 export PATH=/usr/bin:$PATH
 
-rm -rf "$work"
-mkdir -p "$results"
+rm -rf "$work" "$logs"
+mkdir -p "$work" "$results"
+[ "${JK_KEEP_INSTALL:-0}" = 1 ] || trap 'rm -rf "$work"' EXIT
 
 # junit CHECK pass|fail MESSAGE [LOG]: one test case in install_CHECK.xml
 junit() {
@@ -81,7 +88,7 @@ in_prefix() {
 }
 
 # 1. install
-log=$work/install.log
+log=$logs/install.log
 expected=(
   lib/libjk_core.so.0 lib/libjk_adapter.so.0 lib/libjk_core.so lib/libjk_adapter.so
   include/jk/model.h include/jk/dynamics.h include/jk/filter.h
@@ -119,7 +126,7 @@ else
 fi
 
 # 2. a catkin package, from the install space only
-log=$work/catkin_consumer.log
+log=$logs/catkin_consumer.log
 consumer=$work/catkin_consumer
 in_prefix 'cmake -S "$1/catkin_consumer" -B "$2" -DPYTHON_EXECUTABLE=/usr/bin/python3 \
              -DCATKIN_DEVEL_PREFIX="$2/devel" -DJK_EXPECT_PREFIX="$3" &&
@@ -130,7 +137,7 @@ rc=$?
 report catkin_consumer $rc "$(grep -h '^catkin_consumer:' "$log" | tail -1 || true)" "$log"
 
 # 3. plain CMake, no catkin environment at all
-log=$work/plain_cmake.log
+log=$logs/plain_cmake.log
 plain=$work/plain_consumer
 env -i HOME="$HOME" PATH=/usr/bin:/bin LANG=C.UTF-8 bash -c \
   'cmake -S "$1" -B "$2" -DCMAKE_PREFIX_PATH="$3" -DJK_EXPECT_PREFIX="$3" && cmake --build "$2" && "$2/pendulum"' \
@@ -139,7 +146,7 @@ rc=$?
 report plain_cmake $rc "$(grep -h '^pendulum:' "$log" | tail -1 || true)" "$log"
 
 # 4. pkg-config: cc main.c $(pkg-config --cflags --libs jk_core)
-log=$work/plain_pkgconfig.log
+log=$logs/plain_pkgconfig.log
 env -i HOME="$HOME" PATH=/usr/bin:/bin LANG=C.UTF-8 PKG_CONFIG_PATH="$prefix/lib/pkgconfig" bash -c '
   set -e
   echo "pkg-config jk_core: $(pkg-config --cflags --libs jk_core)"
@@ -156,7 +163,7 @@ rc=$?
 report plain_pkgconfig $rc "$(grep -h '^pendulum:' "$log" | tail -1 || true); joint_kinetics.pc resolves" "$log"
 
 # 5. roslaunch from the install space
-log=$work/roslaunch.log
+log=$logs/roslaunch.log
 in_prefix '"$1" "$2" "$3" "$4"' "$src/test/downstream/launch_check.sh" "$prefix" \
   "${JK_INSTALL_PORT:-11511}" "$work/launch" >"$log" 2>&1
 rc=$?
