@@ -73,35 +73,20 @@ export ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1
 unset ROS_HOSTNAME
 logs=$(mktemp -d /tmp/bench_latency.XXXXXX)
 export ROS_LOG_DIR=$logs ROS_HOME=$logs
+# shellcheck source=scripts/private_master.sh
+source scripts/private_master.sh
 fail() { echo "bench_latency: $*; logs in $logs" >&2; exit 1; }
 
-core="" target="" meas=""
-stop() {  # stop PID politely (roscpp unregisters on SIGINT), then for sure
-  local pid=$1
-  kill -INT "$pid" 2>/dev/null || return 0
-  for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-  kill -KILL "$pid" 2>/dev/null || true
-  wait "$pid" 2>/dev/null || true
-}
+target="" meas=""
 cleanup() {
-  [ -z "$meas" ] || stop "$meas"
-  [ -z "$target" ] || stop "$target"
-  # roscore runs in its own process group (setsid): rosmaster and rosout too
-  if [ -n "$core" ]; then
-    kill -INT -- "-$core" 2>/dev/null || true
-    for _ in $(seq 50); do kill -0 "$core" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL -- "-$core" 2>/dev/null || true
-    wait "$core" 2>/dev/null || true
-  fi
+  [ -z "$meas" ] || jk_stop "$meas"
+  [ -z "$target" ] || jk_stop "$target"
+  jk_stop_master
 }
 trap cleanup EXIT
 trap 'exit 1' INT TERM
 
-if timeout 5 rosparam list >/dev/null 2>&1; then fail "a ROS master already runs on port $port"; fi
-setsid roscore -p "$port" >"$logs/roscore.log" 2>&1 &
-core=$!
-for _ in $(seq 100); do timeout 5 rosparam list >/dev/null 2>&1 && break; sleep 0.2; done
-timeout 5 rosparam list >/dev/null 2>&1 || fail "roscore on port $port did not start"
+jk_start_master "$port" "$logs"
 rosparam set -t urdf/arm7.urdf /robot_description || fail "could not set robot_description"
 
 blocks_txt=$logs/blocks.txt  # per block: block target rate_hz median p99 max sent received lost
@@ -138,7 +123,7 @@ for rate in 1000 5000; do
     if grep -q "duplicate and" "$logs/jk_latency-$tag.log"; then
       fail "$name at $rate Hz: duplicate or unknown stamps: another publisher on joint_states or joint_efforts?"
     fi
-    stop "$target"
+    jk_stop "$target"
     target=""
     echo "$b $(cat "$logs/result-$tag.txt")" >>"$blocks_txt"
   done

@@ -45,33 +45,19 @@ export ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1
 unset ROS_HOSTNAME
 logs=$(mktemp -d /tmp/soak.XXXXXX)
 export ROS_LOG_DIR=$logs ROS_HOME=$logs
+# shellcheck source=scripts/private_master.sh
+source scripts/private_master.sh
 fail() { echo "soak: $*; logs in $logs" >&2; exit 1; }
 
-core="" node="" meas="" sampler="" stress=""
-stop() {
-  local pid=$1
-  kill -INT "$pid" 2>/dev/null || return 0
-  for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-  kill -KILL "$pid" 2>/dev/null || true
-  wait "$pid" 2>/dev/null || true
-}
+node="" meas="" sampler="" stress=""
 cleanup() {
-  for p in "$stress" "$sampler" "$meas" "$node"; do [ -z "$p" ] || stop "$p"; done
-  if [ -n "$core" ]; then
-    kill -INT -- "-$core" 2>/dev/null || true
-    for _ in $(seq 50); do kill -0 "$core" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL -- "-$core" 2>/dev/null || true
-    wait "$core" 2>/dev/null || true
-  fi
+  for p in "$stress" "$sampler" "$meas" "$node"; do [ -z "$p" ] || jk_stop "$p"; done
+  jk_stop_master
 }
 trap cleanup EXIT
 trap 'exit 1' INT TERM
 
-if timeout 5 rosparam list >/dev/null 2>&1; then fail "a ROS master already runs on port $port"; fi
-setsid roscore -p "$port" >"$logs/roscore.log" 2>&1 &
-core=$!
-for _ in $(seq 100); do timeout 5 rosparam list >/dev/null 2>&1 && break; sleep 0.2; done
-timeout 5 rosparam list >/dev/null 2>&1 || fail "roscore on port $port did not start"
+jk_start_master "$port" "$logs"
 rosparam set -t urdf/arm7.urdf /robot_description || fail "could not set robot_description"
 cat >"$logs/node.yaml" <<'EOF'
 external_wrenches: [{topic: wrench_0, link: hand}, {topic: wrench_1, link: forearm}]
@@ -114,7 +100,7 @@ phase() {  # name rate minutes [stress]
   if [ "$name" = 1khz ]; then sleep 30; echo "warm $(snap)" >>"$results"; fi
   wait "$meas" || fail "jk_latency failed in phase $name (log: $logs/jk_latency-$name.log)"
   meas=""
-  if [ -n "$stress" ]; then stop "$stress"; stress=""; fi
+  if [ -n "$stress" ]; then jk_stop "$stress"; stress=""; fi
   echo "end-$name $(snap)" >>"$results"
 }
 phase 1khz 1000 "$m1"
