@@ -270,46 +270,34 @@ int jk_builder_add_link(jk_builder *b, const jk_link_def *def) {
 
 /* ------------------------------------------------------------------ model */
 
-/* one block, carved in two passes: the first (base NULL) only counts */
-typedef struct {
-  char *base;
-  size_t used;
-} arena;
-
-static void *carve(arena *a, size_t bytes) {
-  size_t off = (a->used + 15) & ~(size_t)15;
-  a->used = off + bytes;
-  return a->base ? a->base + off : NULL;
-}
-
-static char *model_layout(arena *a, jk_model *m, size_t names_len) {
+static char *model_layout(jk_arena *a, jk_model *m, size_t names_len) {
   size_t nb = (size_t)m->nbody, nv = (size_t)m->nv, nl = (size_t)m->nlink;
-  m->body_parent = carve(a, nb * sizeof(int));
-  m->body_jnttype = carve(a, nb * sizeof(int));
-  m->body_qadr = carve(a, nb * sizeof(int));
-  m->body_dofadr = carve(a, nb * sizeof(int));
-  m->body_nv = carve(a, nb * sizeof(int));
-  m->body_link = carve(a, nb * sizeof(int));
-  m->body_pos = carve(a, nb * 3 * sizeof(double));
-  m->body_rot = carve(a, nb * 9 * sizeof(double));
-  m->body_axis = carve(a, nb * 3 * sizeof(double));
-  m->body_axis_code = carve(a, nb * sizeof(int));
-  m->body_plane = carve(a, nb * 6 * sizeof(double));
-  m->body_mass = carve(a, nb * sizeof(double));
-  m->body_mcom = carve(a, nb * 3 * sizeof(double));
-  m->body_inertia = carve(a, nb * 6 * sizeof(double));
-  m->body_jntname = carve(a, nb * sizeof(char *));
-  m->body_mimic = carve(a, nb * sizeof(int));
-  m->body_mimic_mult = carve(a, nb * sizeof(double));
-  m->body_mimic_offset = carve(a, nb * sizeof(double));
-  m->dof_body = carve(a, (nv ? nv : 1) * sizeof(int));
-  m->dof_parent = carve(a, (nv ? nv : 1) * sizeof(int));
-  m->dof_chain = carve(a, (nv ? nv : 1) * sizeof(int));
-  m->link_body = carve(a, nl * sizeof(int));
-  m->link_pos = carve(a, nl * 3 * sizeof(double));
-  m->link_rot = carve(a, nl * 9 * sizeof(double));
-  m->link_name = carve(a, nl * sizeof(char *));
-  return carve(a, names_len + 1); /* name pool */
+  m->body_parent = jk_carve(a, nb * sizeof(int));
+  m->body_jnttype = jk_carve(a, nb * sizeof(int));
+  m->body_qadr = jk_carve(a, nb * sizeof(int));
+  m->body_dofadr = jk_carve(a, nb * sizeof(int));
+  m->body_nv = jk_carve(a, nb * sizeof(int));
+  m->body_link = jk_carve(a, nb * sizeof(int));
+  m->body_pos = jk_carve(a, nb * 3 * sizeof(double));
+  m->body_rot = jk_carve(a, nb * 9 * sizeof(double));
+  m->body_axis = jk_carve(a, nb * 3 * sizeof(double));
+  m->body_axis_code = jk_carve(a, nb * sizeof(int));
+  m->body_plane = jk_carve(a, nb * 6 * sizeof(double));
+  m->body_mass = jk_carve(a, nb * sizeof(double));
+  m->body_mcom = jk_carve(a, nb * 3 * sizeof(double));
+  m->body_inertia = jk_carve(a, nb * 6 * sizeof(double));
+  m->body_jntname = jk_carve(a, nb * sizeof(char *));
+  m->body_mimic = jk_carve(a, nb * sizeof(int));
+  m->body_mimic_mult = jk_carve(a, nb * sizeof(double));
+  m->body_mimic_offset = jk_carve(a, nb * sizeof(double));
+  m->dof_body = jk_carve(a, (nv ? nv : 1) * sizeof(int));
+  m->dof_parent = jk_carve(a, (nv ? nv : 1) * sizeof(int));
+  m->dof_chain = jk_carve(a, (nv ? nv : 1) * sizeof(int));
+  m->link_body = jk_carve(a, nl * sizeof(int));
+  m->link_pos = jk_carve(a, nl * 3 * sizeof(double));
+  m->link_rot = jk_carve(a, nl * 9 * sizeof(double));
+  m->link_name = jk_carve(a, nl * sizeof(char *));
+  return jk_carve(a, names_len + 1); /* name pool */
 }
 
 /* compose placements: (R, p) = (R1, p1) o (R2, p2) */
@@ -483,7 +471,7 @@ jk_model *jk_builder_finish(jk_builder *b) {
       shape.nv += jk_joint_nv(t);
     }
   }
-  arena a = {NULL, 0};
+  jk_arena a = {NULL, 0};
   model_layout(&a, &shape, b->names_len);
   size_t head = (sizeof(jk_model) + 15) & ~(size_t)15;
   char *block = calloc(1, head + a.used + 16);

@@ -245,6 +245,19 @@ void jk_crba_pass(const jk_model *m, jk_data *d);
  * (may be NULL) and q_i; used by the kinematics and by ABA/RNEA */
 void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i, double cJ[6]);
 
+/* One block carved into arrays in two passes over the same layout function:
+ * the first (base NULL) only counts, the second (base the block) places, so
+ * the size and the carving cannot disagree. 16-byte aligned pieces. */
+typedef struct {
+  char *base;
+  size_t used;
+} jk_arena;
+static inline void *jk_carve(jk_arena *a, size_t bytes) {
+  size_t off = (a->used + 15) & ~(size_t)15;
+  a->used = off + bytes;
+  return a->base ? a->base + off : NULL;
+}
+
 /* The data's stack: a call marks it, takes its temporaries, and frees back
  * to the mark before it returns (so algorithms may call one another).
  * jk_data_create sizes it for the deepest nesting (jk_rk4 of jk_aba); an

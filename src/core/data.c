@@ -29,37 +29,34 @@ double *jk_stack_alloc(jk_data *d, size_t n) {
   return p;
 }
 
+static void data_layout(jk_arena *a, jk_data *d, const jk_model *m) {
+  size_t nb = (size_t)m->nbody, nv = (size_t)m->nv, dbl = sizeof(double);
+  d->xrot = jk_carve(a, 9 * nb * dbl);
+  d->xpos = jk_carve(a, 3 * nb * dbl);
+  d->Xrot = jk_carve(a, 9 * nb * dbl);
+  d->Xpos = jk_carve(a, 3 * nb * dbl);
+  d->S = jk_carve(a, 6 * nv * dbl);
+  d->v = jk_carve(a, 6 * nb * dbl);
+  d->a = jk_carve(a, 6 * nb * dbl);
+  d->f = jk_carve(a, 6 * nb * dbl);
+  d->M = jk_carve(a, nv * nv * dbl);
+  d->L = jk_carve(a, nv * nv * dbl);
+  d->nstack = stack_size(m);
+  d->stack = jk_carve(a, d->nstack * dbl);
+}
+
 jk_data *jk_data_create(const jk_model *m) {
   if (!m) return NULL;
-  size_t nb = (size_t)m->nbody, nv = (size_t)m->nv;
-  size_t n = 9 * nb + 3 * nb + 9 * nb + 3 * nb + 6 * nv + 3 * 6 * nb + 2 * nv * nv + stack_size(m);
+  jk_data shape;
+  jk_arena a = {NULL, 0};
+  data_layout(&a, &shape, m);
   size_t head = (sizeof(jk_data) + 15) & ~(size_t)15;
-  char *block = calloc(1, head + (n + 1) * sizeof(double));
+  char *block = calloc(1, head + a.used);
   if (!block) return NULL;
   jk_data *d = (jk_data *)block;
-  double *p = (double *)(block + head);
-  d->xrot = p;
-  p += 9 * nb;
-  d->xpos = p;
-  p += 3 * nb;
-  d->Xrot = p;
-  p += 9 * nb;
-  d->Xpos = p;
-  p += 3 * nb;
-  d->S = p;
-  p += 6 * nv;
-  d->v = p;
-  p += 6 * nb;
-  d->a = p;
-  p += 6 * nb;
-  d->f = p;
-  p += 6 * nb;
-  d->M = p;
-  p += nv * nv;
-  d->L = p;
-  p += nv * nv;
-  d->stack = p;
-  d->nstack = stack_size(m);
+  a.base = block + head;
+  a.used = 0;
+  data_layout(&a, d, m);
   return d;
 }
 
