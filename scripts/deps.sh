@@ -24,6 +24,8 @@ packages=(
   libmujoco-dev
   # libFuzzer harnesses (test/fuzz): clang with its sanitizer runtimes
   clang-14 libclang-rt-14-dev
+  # the install checks (test/downstream): pkg-config, and rosnode to see the node up
+  pkg-config python3-rosnode
 )
 missing=()
 for p in "${packages[@]}"; do
