@@ -7,7 +7,7 @@
 //     segments by KDL's own forward kinematics and Frame * Wrench,
 // within 1e-9 relative. The node does the same double-precision recursions
 // as the core (and KDL in another order), so the difference is rounding
-// (~1e-15 of the largest term, see test/test_kdl.cpp); a wrong frame, point
+// (~1e-15 of the largest term, see test/test_rnea.cpp); a wrong frame, point
 // or sign shows up at O(1).
 //
 // The node runs with stale_wrench "skip" and a huge wrench_max_age: until
