@@ -50,7 +50,8 @@ generate_messages(DEPENDENCIES std_msgs sensor_msgs geometry_msgs)
 # installed and exported with the others. jk_estimator (include/jk/estimator.h,
 # the node's pipeline for a control loop) is its own library on jk_core
 # (src/core/CMakeLists.txt says why).
-set(JK_EXPORTED_LIBRARIES jk_core jk_estimator jk_adapter)
+# jk_assist (include/jk/assist.h) is the example assist controller on jk_core.
+set(JK_EXPORTED_LIBRARIES jk_core jk_estimator jk_assist jk_adapter)
 # DEPENDS urdfdom: the adapter's public header includes urdf_model/model.h
 catkin_package(
   INCLUDE_DIRS include
@@ -184,9 +185,10 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   jk_test(test_mimic)
   # the no-allocation proof of every compute function: one program, since it
   # replaces malloc for the whole program
-  jk_test(test_alloc jk_estimator)
+  jk_test(test_alloc jk_estimator jk_assist)
   jk_test(test_urdf_model)
   jk_test(test_estimator jk_estimator)
+  jk_test(test_assist jk_assist)
   # the estimator from plain C: C11, jk_estimator and jk_core only
   add_executable(test_estimator_c test/test_estimator_c.c)
   set_target_properties(test_estimator_c PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)

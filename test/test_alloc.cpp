@@ -4,10 +4,12 @@
 // aba.c, induced.c, integrate.c and filter.c, and an error path, runs with
 // every allocation counted and every return code checked (a call that
 // returned early would allocate nothing and prove nothing); then the
-// estimator's every call (estimator.c) on a stream that takes each path.
+// estimator's every call (estimator.c) on a stream that takes each path,
+// and the assist controller's (assist.c) through each of its paths.
 #include "jk_test_util.h"
 
 extern "C" {
+#include "jk/assist.h"
 #include "jk/estimator.h"
 #include "jk/filter.h"
 }
@@ -163,6 +165,46 @@ TEST(Alloc, EstimatorDoesNotAllocate) {
   EXPECT_EQ(jk_estimator_count(e, JK_EST_NON_FINITE), 1);
   EXPECT_GT(rejected, 0);
   jk_estimator_destroy(e);
+}
+
+TEST(Alloc, AssistDoesNotAllocate) {
+  std::mt19937 rng(7);
+  auto m = jkt::random_model(rng, 5, 1 | 2, false);
+  const char *joints[2] = {m->body_jntname[m->dof_body[3]], m->body_jntname[m->dof_body[1]]};
+  jk_assist_config c = jk_assist_defaults();
+  c.njoint = 2;
+  c.joints = joints;
+  c.gain = 0.3;
+  c.max_effort = 5.0;  // reached: clamped
+  c.max_rate = 200.0;  // reached: rate-limited
+  char err[256];
+  jk_assist *a = jk_assist_create(m.get(), &c, err, sizeof err);
+  ASSERT_NE(a, nullptr) << err;
+  std::vector<double> bio(m->nv, 0.0);
+  double cmd[2];
+  const int64_t h = 1000000;
+  long on = 0;
+  g_allocs = 0;
+  g_counting = true;
+  for (int k = 0; k < 400; k++) {
+    const int64_t now = 7 * h + k * h + (k >= 300 ? 100 * h : 0);  // silent 100 ms at 300
+    for (int j = 0; j < m->nv; j++) bio[j] = 40.0 * std::sin(0.02 * k + j);
+    if (k == 150) bio[3] = NAN;
+    if (k == 200) jk_assist_sample(a, now - 50 * h, bio.data(), cmd);  // clock back
+    if (k % 5 != 4) on += jk_assist_sample(a, now, bio.data(), cmd) == JK_ASSIST_ON;
+    jk_assist_tick(a, now + h / 2, cmd);
+    if (k == 299)
+      for (int i = 1; i <= 30; i++) jk_assist_tick(a, now + i * h, cmd);  // stale
+  }
+  g_counting = false;
+  EXPECT_EQ(g_allocs.load(), 0);
+  EXPECT_GT(on, 250);
+  EXPECT_EQ(jk_assist_stops(a, JK_ASSIST_NON_FINITE), 1);
+  EXPECT_EQ(jk_assist_stops(a, JK_ASSIST_CLOCK_JUMP), 1);
+  EXPECT_EQ(jk_assist_stops(a, JK_ASSIST_STALE), 1);
+  EXPECT_GT(jk_assist_clamped(a), 0);
+  EXPECT_GT(jk_assist_rate_limited(a), 0);
+  jk_assist_destroy(a);
 }
 
 }  // namespace

@@ -225,6 +225,7 @@ TEST(ButterCausal, RampLagsByDocumentedGroupDelay) {
       jk_butter f = design(order, ratio * fs, fs);
       double tau = 1.0 / (2.0 * std::tan(kPi * ratio) *
                           std::sin(kPi / (2.0 * order)));
+      EXPECT_NEAR(jk_butter_delay(&f) * fs, tau, 1e-12 * tau);
       int settle = settle_samples(f);
       jk_butter_state st;
       ASSERT_EQ(jk_butter_reset(&f, &st, 0.0), JK_OK);

@@ -103,6 +103,12 @@ int jk_butter_reset(const jk_butter *f, jk_butter_state *state, double x0);
  * first. */
 double jk_butter_step(const jk_butter *f, jk_butter_state *state, double x);
 
+/* The low-frequency group delay of the causal filter f in seconds,
+ *   1 / (2 fs tan(pi fc/fs) sin(pi / (2 order))),
+ * the lag of jk_butter_step above (fs = f->sample_hz, fc = f->cutoff_hz).
+ * f must be designed. */
+double jk_butter_delay(const jk_butter *f);
+
 /* Edge padding of jk_filtfilt for the largest order, and the work size. */
 #define JK_FILTFILT_MAX_PAD (3 * (JK_BUTTER_MAX_ORDER + 1))
 /* Doubles of work that jk_filtfilt needs for n samples (any order). */

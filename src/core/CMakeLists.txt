@@ -49,3 +49,10 @@ target_link_libraries(jk_core PUBLIC m)
 # can change its ABI without the core's.
 jk_c_library(jk_estimator estimator.c)
 target_link_libraries(jk_estimator PUBLIC jk_core)
+
+# The assist controller (include/jk/assist.h): an example exoskeleton
+# controller on the estimator's biological moments. It needs only the core
+# (the moments come in as arrays), so a loop with its own estimate links it
+# without the estimator.
+jk_c_library(jk_assist assist.c)
+target_link_libraries(jk_assist PUBLIC jk_core)

@@ -13,8 +13,6 @@
 
 #define NAME_LEN 64
 
-static const double pi = 3.14159265358979323846;
-
 /* Relative deviation of a quaternion's norm from 1 beyond which it is not
  * taken for a rotation (a field order mix-up, an uninitialised pose): far
  * above the rounding of any real source (tf2 itself refuses |norm^2 - 1| >
@@ -248,7 +246,7 @@ static int design(jk_estimator *e, double h) {
   }
   if (jk_butter_lowpass(&e->bw, e->cfg.filter_order, e->cfg.cutoff_hz, 1.0 / h) != JK_OK) return 0;
   /* low-frequency group delay of the causal Butterworth (include/jk/filter.h) */
-  e->delay = h / (2.0 * tan(pi * e->cfg.cutoff_hz * h) * sin(pi / (2.0 * e->cfg.filter_order)));
+  e->delay = jk_butter_delay(&e->bw);
   /* whole seconds and rounded nanoseconds, as ros::Duration(delay) */
   double sec = floor(e->delay);
   e->delay_ns = (int64_t)sec * 1000000000 + llround((e->delay - sec) * 1e9);

@@ -117,6 +117,11 @@ double jk_butter_step(const jk_butter *f, jk_butter_state *state, double x) {
   return state->offset + u;
 }
 
+double jk_butter_delay(const jk_butter *f) {
+  return 1.0 /
+         (2.0 * f->sample_hz * tan(pi * f->cutoff_hz / f->sample_hz) * sin(pi / (2.0 * f->order)));
+}
+
 /* One pass over w (m), in place, forward (dir 1) or backward (dir -1),
  * started in the steady state of the line through the pass's first sample
  * and the sample pad further in. */

@@ -95,8 +95,9 @@ in_prefix() {
 log=$logs/install.log
 expected=(
   lib/libjk_core.so.0 lib/libjk_adapter.so.0 lib/libjk_core.so lib/libjk_adapter.so
-  lib/libjk_estimator.so.0 lib/libjk_estimator.so
+  lib/libjk_estimator.so.0 lib/libjk_estimator.so lib/libjk_assist.so.0 lib/libjk_assist.so
   include/jk/model.h include/jk/dynamics.h include/jk/filter.h include/jk/estimator.h
+  include/jk/assist.h
   include/joint_kinetics/urdf_model.h include/joint_kinetics/wrench_msg.h
   include/joint_kinetics/JointKinetics.h
   lib/joint_kinetics/jk_analyze lib/joint_kinetics/jk_bench lib/joint_kinetics/joint_kinetics_node
