@@ -162,7 +162,8 @@ TEST(Assist, StaleInputStopsAtTheWatchdogAndRestartsFromZero) {
   EXPECT_EQ(cmd[0], 0.0);
   EXPECT_EQ(cmd[1], 0.0);
   EXPECT_EQ(jk_assist_stops(s.a, JK_ASSIST_STALE), 1);
-  EXPECT_NE(std::string(jk_assist_message(s.a)).find("no biological moment for 0.020000 s (watchdog 0.02 s)"),
+  EXPECT_NE(std::string(jk_assist_message(s.a))
+                .find("no biological moment for 0.020000 s (watchdog 0.02 s)"),
             std::string::npos)
       << jk_assist_message(s.a);
   EXPECT_EQ(jk_assist_tick(s.a, kT0 + 50 * kMs, cmd), JK_ASSIST_STALE);
@@ -216,7 +217,8 @@ TEST(Assist, ClockGoingBackStops) {
   jk_assist_sample(s.a, kT0, bio, cmd);
   EXPECT_EQ(jk_assist_sample(s.a, kT0 - 500 * kMs, bio, cmd), JK_ASSIST_CLOCK_JUMP);
   EXPECT_EQ(cmd[0], 0.0);
-  EXPECT_NE(std::string(jk_assist_message(s.a)).find("clock went back by 0.500000 s"), std::string::npos);
+  EXPECT_NE(std::string(jk_assist_message(s.a)).find("clock went back by 0.500000 s"),
+            std::string::npos);
   EXPECT_EQ(jk_assist_sample(s.a, kT0 - 499 * kMs, bio, cmd), JK_ASSIST_ON);
   EXPECT_EQ(cmd[0], 3.0);
 }
@@ -233,9 +235,10 @@ TEST(Assist, RefusesDeviceJointsTheModelDoesNotHave) {
   const char *const wrong[] = {"knee_joint", "ankle"};
   jk_assist_config c = plain(0.3);
   c.joints = wrong;
-  expect_refused(*m, c,
-                 "joints[1]: device joint 'ankle' is not a revolute or prismatic joint of the model "
-                 "(its joints: hip_joint, knee_joint, ankle_joint)");
+  expect_refused(
+      *m, c,
+      "joints[1]: device joint 'ankle' is not a revolute or prismatic joint of the model "
+      "(its joints: hip_joint, knee_joint, ankle_joint)");
   const char *const fixed[] = {"foot_sole_joint"};
   c.njoint = 1;
   c.joints = fixed;
@@ -265,10 +268,12 @@ TEST(Assist, RefusesBadParametersNamingThem) {
     const char *want;
   } cases[] = {
       {[](jk_assist_config &c) { c.gain = NAN; }, "gain: nan is not finite"},
-      {[](jk_assist_config &c) { c.sample_rate_hz = 0; }, "sample_rate_hz: 0, must be finite and > 0"},
+      {[](jk_assist_config &c) { c.sample_rate_hz = 0; },
+       "sample_rate_hz: 0, must be finite and > 0"},
       {[](jk_assist_config &c) { c.cutoff_hz = -1; }, "cutoff_hz: -1, must be >= 0"},
       {[](jk_assist_config &c) { c.cutoff_hz = 600; }, "cutoff_hz / filter_order: no order 2"},
-      {[](jk_assist_config &c) { c.cutoff_hz = 20, c.filter_order = 0; }, "cutoff_hz / filter_order: no order 0"},
+      {[](jk_assist_config &c) { c.cutoff_hz = 20, c.filter_order = 0; },
+       "cutoff_hz / filter_order: no order 0"},
       {[](jk_assist_config &c) { c.max_effort = 0; }, "max_effort: 0, must be finite and > 0"},
       {[](jk_assist_config &c) { c.max_rate = INFINITY; }, "max_rate: inf, must be finite and > 0"},
       {[](jk_assist_config &c) { c.watchdog = -0.1; }, "watchdog: -0.1 s, must be finite and > 0"},

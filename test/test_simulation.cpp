@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "sim_leg3.h"
 #include "simulation.h"
 
 #ifdef JK_COUNT_ALLOC
@@ -33,24 +34,11 @@ using jk::sim::Trajectory;
 using jk::sim::TrackingController;
 using jk::sim::Vec3;
 
-const std::string kLeg3 = std::string(JK_SOURCE_DIR) + "/urdf/leg3.urdf";
-const std::string kWalk = std::string(JK_SOURCE_DIR) + "/data/leg3_walk_fourier.csv";
-constexpr double kG = 9.81;
-
-jk::ModelPtr leg3() { return jk::model_from_urdf_file(kLeg3); }
-
-// leg3 with config/sim_leg3.yaml's contact (heel and ball of the foot on the
-// sole, ground 0.90 m below the hip, belt at -1 m/s)
-SimConfig leg3_contact() {
-  SimConfig c;
-  c.gravity = {{0, -kG, 0}};
-  c.contact.link = "foot";
-  c.contact.points = {{{-0.04, -0.06825, 0}}, {{0.17, -0.06825, 0}}};
-  c.contact.ground_point = {{0, -0.90, 0}};
-  c.contact.ground_normal = {{0, 1, 0}};
-  c.contact.ground_velocity = {{-1.0, 0, 0}};
-  return c;
-}
+using jkt::kG;
+using jkt::kLeg3;
+using jkt::kWalk;
+using jkt::leg3;
+using jkt::leg3_contact;
 
 double energy(const Simulation &s, jk_data *d) {
   double ke, pe;
@@ -749,6 +737,12 @@ TEST(Exoskeleton, CommandsLimitsAndTimeout) {
   EXPECT_EQ(total[hip], 1.0);
   EXPECT_EQ(total[knee], 2.0 + 40.0);
   EXPECT_EQ(total[ankle], 3.0 - 3.0);
+  // an adapting human lowers its efforts by what the device applied
+  double adapted[3] = {1, 2, 3};
+  exo.relieve(adapted);
+  EXPECT_EQ(adapted[hip], 1.0);
+  EXPECT_EQ(adapted[knee], 2.0 - 40.0);
+  EXPECT_EQ(adapted[ankle], 3.0 + 3.0);
 }
 
 // leg3 tracking its walk (the controller is the human) with the exoskeleton

@@ -419,5 +419,9 @@ void Exoskeleton::apply(const double *human, double now, double *total) {
   for (int k = 0; k < m_.nv; k++) total[k] = human[k] + dev[k];
 }
 
+void Exoskeleton::relieve(double *human) const {
+  for (int k = 0; k < m_.nv; k++) human[k] -= out_[k];
+}
+
 }  // namespace sim
 }  // namespace jk

@@ -276,6 +276,14 @@ class Exoskeleton {
   void apply(const double *human, double now, double *total);
   // The device efforts of the last effort() or apply() (nv).
   const std::vector<double> &last_effort() const { return out_; }
+  // A human who adapts to the device: lowers its efforts human (nv) by the
+  // device efforts of the last effort() or apply(), the torque it felt over
+  // the last step, so that human + device stays what its own controller
+  // asks for (up to the device's change over one step). Without this the
+  // human's controller meets the device as a disturbance (a tracking
+  // controller then gives the torque back only through its tracking error,
+  // and a foot on the ground passes it into the ground).
+  void relieve(double *human) const;
 
   const std::vector<std::string> &joints() const { return joints_; }
   bool driven(int dof) const { return driven_[dof] != 0; }
