@@ -86,6 +86,7 @@ endif()
 # 3. node
 include(src/node/node.cmake)
 include(src/sim/sim.cmake)
+include(src/assist/assist.cmake)
 
 # 4. tools
 # jk_analyze --bag / --out-bag / --params: rosbag's C++ API, tf2's buffer
@@ -241,5 +242,5 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/jk_core.pc ${CMAKE_CURRENT_BINARY_DIR}
 # it puts into the devel space would give rosrun two plot_kinetics.py there
 # (the relay and scripts/ itself), where it now finds one.
 install(PROGRAMS scripts/compare_truth.py scripts/plot_kinetics.py scripts/make_example_trial.py
-  scripts/plot_gait.py scripts/pool_cycles.py
+  scripts/plot_gait.py scripts/pool_cycles.py scripts/assist_figures.py
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -37,6 +37,11 @@ command_timeout: 0.05
 device_joints: []
 device_max_effort: 50.0
 device_command_timeout: 0.05
+# With an exoskeleton: false, the human (the controller above) meets the
+# device's torque as a disturbance; true, the human adapts: it lowers its own
+# efforts by the device's torque of the last step, keeping the total its
+# controller asks for (docs/assist.md says what each means for an assist).
+human_adapts: false
 
 # The walking-like stride (data/leg3_walk_fourier.csv, written by
 # scripts/make_sim_trajectory.py; 1.1 s, t = 0 at heel strike). The

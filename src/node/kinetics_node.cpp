@@ -350,6 +350,7 @@ bool KineticsNode::base_pose(const ros::Time &t, double p[3], double quat[4], ch
 double KineticsNode::steady_seconds() { return std::chrono::duration<double>(Clock::now().time_since_epoch()).count(); }
 
 void KineticsNode::on_output() {
+  if (listener_) listener_(*pipeline_);
   const Clock::time_point now = Clock::now();
   const double dt = std::chrono::duration<double>(now - cb_start_).count();
   compute_sum_ += dt;

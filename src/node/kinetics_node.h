@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -43,6 +44,13 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   bool exit_requested() const { return exit_requested_; }
 
   void on_output() override;
+  // Called with the pipeline at every output, before the node publishes it
+  // (jk_assist's controller acts on the biological efforts there, in
+  // process). Set it before spinning.
+  void set_output_listener(std::function<void(const KineticsPipeline &)> listener) {
+    listener_ = std::move(listener);
+  }
+  const KineticsPipeline &pipeline() const { return *pipeline_; }
   // Moving base: the root link's pose in ~world_frame from tf2 at t, never
   // waiting (tf's own message when it has none).
   bool base_pose(const ros::Time &t, double p[3], double quat[4], char *why, size_t len) override;
@@ -65,6 +73,7 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   PipelineConfig cfg_;
   double watchdog_timeout_ = 0.2;
   std::unique_ptr<KineticsPipeline> pipeline_;
+  std::function<void(const KineticsPipeline &)> listener_;
 
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener tf_listener_;

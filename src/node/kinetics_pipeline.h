@@ -251,6 +251,9 @@ class KineticsPipeline {
   // undriven ones equal efforts()), and their powers.
   const sensor_msgs::JointState &biological_efforts() const { return bio_efforts_; }
   const joint_kinetics::JointPowers &biological_powers() const { return bio_powers_; }
+  // The estimator's output of the last sample (model order, nv vectors;
+  // include/jk/estimator.h), valid as the messages above are.
+  const jk_est_output &output() const { return *jk_estimator_output(est_); }
   // Names of the moving joints in output order (model order).
   const std::vector<std::string> &joint_names() const { return names_; }
   // What the configuration accepts but a user should hear about (a wrench

@@ -27,7 +27,10 @@
 // commanded on device_command (sensor_msgs/JointState, effort by name, some
 // of device_joints; the others 0), clamped to +-device_max_effort, added to
 // the human's efforts (the controller's above); a command rejected or older
-// than device_command_timeout (wall clock) gives zero device effort.
+// than device_command_timeout (wall clock) gives zero device effort. With
+// human_adapts the human lowers its efforts by the device's torque of the
+// last step (jk::sim::Exoskeleton::relieve), keeping the total its controller
+// asks for; without, the device is a disturbance to the human's controller.
 //
 // Mimic joints (URDF <mimic>; simulation.h says what the simulation does
 // with them): every joint is published, followers at the coupling of their
@@ -225,6 +228,7 @@ class SimulatorNode {
       }
       device_sub_ = nh_.subscribe("device_command", 10, &SimulatorNode::device_cb, this,
                                   ros::TransportHints().tcpNoDelay());
+      pnh_.param("human_adapts", human_adapts_, human_adapts_);
     }
     try {
       sim_.reset(new jk::sim::Simulation(std::move(model), cfg));
@@ -316,6 +320,7 @@ class SimulatorNode {
   // plus the exoskeleton's
   void efforts() {
     human_efforts();
+    if (exo_ && human_adapts_) exo_->relieve(tau_.data());  // by the last step's device torque
     if (exo_)
       exo_->apply(tau_.data(), ros::SteadyTime::now().toSec(), total_.data());
     else
@@ -414,6 +419,7 @@ class SimulatorNode {
   std::unique_ptr<jk::sim::Simulation> sim_;
   std::unique_ptr<jk::sim::TrackingController> ctrl_;
   std::unique_ptr<jk::sim::Exoskeleton> exo_;
+  bool human_adapts_ = false;  // the human relieves itself by the device torque (~human_adapts)
   std::vector<double> tau_, total_, command_, command_tau_;  // tau_: the human's; total_: + the device's
   std::vector<char> seen_;
   bool have_command_ = false, failed_ = false;

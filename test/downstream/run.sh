@@ -101,7 +101,9 @@ expected=(
   include/joint_kinetics/urdf_model.h include/joint_kinetics/wrench_msg.h
   include/joint_kinetics/JointKinetics.h
   lib/joint_kinetics/jk_analyze lib/joint_kinetics/jk_bench lib/joint_kinetics/joint_kinetics_node
-  lib/joint_kinetics/jk_simulator lib/joint_kinetics/jk_latency
+  lib/joint_kinetics/jk_simulator lib/joint_kinetics/jk_latency lib/joint_kinetics/jk_assist
+  lib/joint_kinetics/assist_figures.py share/joint_kinetics/launch/assist_demo.launch
+  share/joint_kinetics/config/assist_leg3.yaml
   lib/joint_kinetics/compare_truth.py lib/joint_kinetics/plot_kinetics.py
   lib/joint_kinetics/make_example_trial.py
   lib/joint_kinetics/plot_gait.py lib/joint_kinetics/pool_cycles.py
