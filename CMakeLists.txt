@@ -231,10 +231,13 @@ install(TARGETS ${JK_EXPORTED_LIBRARIES} EXPORT joint_kineticsTargets
 install(EXPORT joint_kineticsTargets NAMESPACE joint_kinetics::
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/cmake)
 # pkg-config jk_core: the C core alone, jk_estimator: the estimator and the
-# core (catkin writes joint_kinetics.pc)
+# core, jk_assist: the assist controller and the core (catkin writes
+# joint_kinetics.pc)
 configure_file(cmake/jk_core.pc.in ${CMAKE_CURRENT_BINARY_DIR}/jk_core.pc @ONLY)
 configure_file(cmake/jk_estimator.pc.in ${CMAKE_CURRENT_BINARY_DIR}/jk_estimator.pc @ONLY)
+configure_file(cmake/jk_assist.pc.in ${CMAKE_CURRENT_BINARY_DIR}/jk_assist.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/jk_core.pc ${CMAKE_CURRENT_BINARY_DIR}/jk_estimator.pc
+  ${CMAKE_CURRENT_BINARY_DIR}/jk_assist.pc
   DESTINATION ${CATKIN_GLOBAL_LIB_DESTINATION}/pkgconfig)
 # the Python scripts users run, beside the binaries (rosrun joint_kinetics
 # NAME). Not catkin_install_python: its one rewrite, of a '#!/usr/bin/env

@@ -12,10 +12,10 @@
 #                    but the prefix's setup.sh (no devel space, no source tree)
 #   plain_cmake      test/downstream/plain_consumer (C, no catkin):
 #                    find_package(joint_kinetics) with -DCMAKE_PREFIX_PATH=prefix
-#                    only, joint_kinetics::jk_estimator (and jk_core through
-#                    it); built and run
+#                    only, joint_kinetics::jk_estimator and jk_assist (and
+#                    jk_core through them); built and run
 #   plain_pkgconfig  the same main.c compiled by cc with pkg-config jk_estimator
-#                    (which requires jk_core), run; pkg-config joint_kinetics
+#                    jk_assist (which require jk_core), run; pkg-config joint_kinetics
 #                    (catkin's) must resolve too
 #   roslaunch        roslaunch joint_kinetics kinetics.launch from the prefix
 #                    on a private master (test/downstream/launch_check.sh)
@@ -117,7 +117,7 @@ expected=(
   share/joint_kinetics/cmake/joint_kineticsConfig-version.cmake
   share/joint_kinetics/cmake/joint_kineticsTargets.cmake
   share/joint_kinetics/cmake/joint_kinetics-targets.cmake
-  lib/pkgconfig/joint_kinetics.pc lib/pkgconfig/jk_core.pc lib/pkgconfig/jk_estimator.pc setup.sh
+  lib/pkgconfig/joint_kinetics.pc lib/pkgconfig/jk_core.pc lib/pkgconfig/jk_estimator.pc lib/pkgconfig/jk_assist.pc setup.sh
   lib/libjk_nodelet.so lib/libjk_latency_nodelet.so share/joint_kinetics/nodelet_plugins.xml
   share/joint_kinetics/launch/nodelet.launch
 )
@@ -157,17 +157,17 @@ env -i HOME="$HOME" PATH=/usr/bin:/bin LANG=C.UTF-8 bash -c \
 rc=$?
 report plain_cmake $rc "$(grep -h '^pendulum:' "$log" | tail -1 || true)" "$log"
 
-# 4. pkg-config: cc main.c $(pkg-config --cflags --libs jk_estimator)
+# 4. pkg-config: cc main.c $(pkg-config --cflags --libs jk_estimator jk_assist)
 log=$logs/plain_pkgconfig.log
 env -i HOME="$HOME" PATH=/usr/bin:/bin LANG=C.UTF-8 PKG_CONFIG_PATH="$prefix/lib/pkgconfig" bash -c '
   set -e
-  echo "pkg-config jk_estimator: $(pkg-config --cflags --libs jk_estimator)"
+  echo "pkg-config jk_estimator jk_assist: $(pkg-config --cflags --libs jk_estimator jk_assist)"
   cc -std=c11 -Wall -Wextra -Wpedantic -Werror "$1/main.c" -o "$2/pendulum_pc" \
-    $(pkg-config --cflags --libs jk_estimator) -lm -Wl,-rpath,"$(pkg-config --variable=libdir jk_estimator)"
+    $(pkg-config --cflags --libs jk_estimator jk_assist) -lm -Wl,-rpath,"$(pkg-config --variable=libdir jk_estimator)"
   "$2/pendulum_pc"
   flags=$(pkg-config --cflags --libs joint_kinetics)
   echo "pkg-config joint_kinetics: $flags"
-  for l in -ljk_core -ljk_estimator -ljk_adapter; do
+  for l in -ljk_core -ljk_estimator -ljk_assist -ljk_adapter; do
     case " $flags " in *" $l "*) ;; *) echo "joint_kinetics.pc lacks $l"; exit 1 ;; esac
   done
 ' _ "$src/test/downstream/plain_consumer" "$work" >"$log" 2>&1

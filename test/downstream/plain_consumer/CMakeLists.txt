@@ -2,7 +2,7 @@
 # test/downstream/run.sh with only -DCMAKE_PREFIX_PATH=<install prefix>:
 # find_package(joint_kinetics) loads the installed joint_kineticsConfig.cmake
 # and its imported targets joint_kinetics::jk_core, joint_kinetics::jk_estimator,
-# joint_kinetics::jk_adapter.
+# joint_kinetics::jk_assist, joint_kinetics::jk_adapter.
 cmake_minimum_required(VERSION 3.10)
 project(jk_plain_consumer C)
 
@@ -18,5 +18,5 @@ message(STATUS "joint_kinetics ${joint_kinetics_VERSION}: ${joint_kinetics_DIR};
 
 add_executable(pendulum main.c)
 set_target_properties(pendulum PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON)
-target_link_libraries(pendulum joint_kinetics::jk_estimator m)  # and jk_core through it
+target_link_libraries(pendulum joint_kinetics::jk_estimator joint_kinetics::jk_assist m)  # and jk_core through them
 target_compile_options(pendulum PRIVATE -Wall -Wextra -Wpedantic -Werror)
