@@ -388,6 +388,158 @@ TEST(FiltFilt, RejectsBadInputLeavingOutputUnchanged) {
   EXPECT_EQ(y, y0) << "y written on error";
 }
 
+// Residual analysis (Winter 2009, sec. 3.4.4.3). The oracle is what the
+// method is for: the cutoff it picks from the noisy signal alone should
+// recover the clean signal about as well as the best cutoff found with the
+// clean signal known.
+struct Residual {
+  jk_residual_fit fit;
+  int rc;
+};
+Residual residual_cutoff(const std::vector<double> &x, double fs, double max_hz = 0.0,
+                         int order = 2) {
+  std::vector<double> work(JK_RESIDUAL_WORK(x.size()));
+  Residual r{};
+  r.rc = jk_residual_cutoff(x.data(), static_cast<int>(x.size()), fs, order, max_hz, work.data(),
+                            &r.fit);
+  return r;
+}
+
+// Gait-like content (harmonics of a 1 Hz stride up to 6 Hz, amplitudes
+// falling with frequency) plus white Gaussian noise of standard deviation
+// sigma, fixed seed.
+std::vector<double> gait_signal(double fs, double seconds, double sigma,
+                                std::vector<double> *clean) {
+  const int n = static_cast<int>(fs * seconds);
+  std::mt19937 rng(20261218);
+  std::normal_distribution<double> noise(0.0, sigma);
+  std::vector<double> x(n);
+  clean->assign(n, 0.0);
+  for (int i = 0; i < n; i++) {
+    const double t = i / fs;
+    for (int h = 1; h <= 6; h++) {
+      (*clean)[i] += 0.5 / (h * h) * std::sin(2.0 * kPi * h * t + 0.7 * h);
+    }
+    x[i] = (*clean)[i] + noise(rng);
+  }
+  return x;
+}
+
+double rms_error(const std::vector<double> &a, const std::vector<double> &b) {
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); i++) {
+    s += (a[i] - b[i]) * (a[i] - b[i]);
+  }
+  return std::sqrt(s / a.size());
+}
+
+// At 100 Hz (optical motion capture) and 1 kHz, noise from 0.1 % to 10 % of
+// the signal's rms (~0.36): the chosen cutoff's error against the clean
+// signal is within 1.4x of the best of a fine grid of cutoffs (measured 1.13
+// to 1.30: the method is a heuristic that leans to smoothing, and Winter
+// states it as a compromise; a fixed 6 Hz is off by up to 48x over this
+// range), and the intercept estimates the noise's rms within 15 % (measured
+// 0.96 to 1.00).
+TEST(ResidualCutoff, RecoversTheCleanSignalAboutAsWellAsTheBestCutoff) {
+  for (double fs : {100.0, 1000.0}) {
+    for (double sigma : {0.0004, 0.004, 0.04}) {
+      std::vector<double> clean;
+      const std::vector<double> x = gait_signal(fs, 10.0, sigma, &clean);
+      const Residual r = residual_cutoff(x, fs);
+      ASSERT_EQ(r.rc, JK_OK);
+      const double got = rms_error(filtfilt(design(2, r.fit.cutoff_hz, fs, true), x), clean);
+      double best = std::numeric_limits<double>::infinity(), best_fc = 0.0;
+      for (double fc = 1.0; fc < 0.4 * fs; fc *= 1.05) {
+        const double e = rms_error(filtfilt(design(2, fc, fs, true), x), clean);
+        if (e < best) best = e, best_fc = fc;
+      }
+      EXPECT_LE(got, 1.4 * best) << fs << " Hz, sigma " << sigma << ": cutoff "
+                                 << r.fit.cutoff_hz << " Hz, best " << best_fc << " Hz";
+      EXPECT_GT(r.fit.noise_rms, 0.85 * sigma) << fs << " Hz, sigma " << sigma;
+      EXPECT_LT(r.fit.noise_rms, 1.15 * sigma) << fs << " Hz, sigma " << sigma;
+      EXPECT_LT(r.fit.slope, 0.0);
+      EXPECT_EQ(r.fit.fit_from_hz, 0.2 * fs);
+      EXPECT_EQ(r.fit.fit_to_hz, 0.4 * fs);
+    }
+  }
+}
+
+// More noise, lower cutoff; the same signal scaled keeps its cutoff (the
+// method has no unit).
+TEST(ResidualCutoff, FallsWithNoiseAndIgnoresScale) {
+  double last = std::numeric_limits<double>::infinity();
+  for (double sigma : {0.0001, 0.001, 0.01, 0.1}) {
+    std::vector<double> clean;
+    std::vector<double> x = gait_signal(200.0, 10.0, sigma, &clean);
+    const Residual r = residual_cutoff(x, 200.0);
+    ASSERT_EQ(r.rc, JK_OK);
+    EXPECT_LT(r.fit.cutoff_hz, last) << sigma;
+    last = r.fit.cutoff_hz;
+    for (double &v : x) v *= 1000.0;
+    const Residual scaled = residual_cutoff(x, 200.0);
+    ASSERT_EQ(scaled.rc, JK_OK);
+    EXPECT_NEAR(scaled.fit.cutoff_hz, r.fit.cutoff_hz, 1e-3 * r.fit.cutoff_hz) << sigma;
+    EXPECT_NEAR(scaled.fit.noise_rms, 1000.0 * r.fit.noise_rms, 1e-9 * scaled.fit.noise_rms);
+  }
+}
+
+// Nothing to remove: a constant passes every filter unchanged (residual 0
+// to rounding), so the lowest cutoff of the range is as good as any and is
+// what comes back. Pure noise has no signal to keep: a cutoff near the
+// bottom, within 5 % of the 40 Hz top (2000 samples: the intercept's
+// sampling error of ~2 % moves the crossing by about that; measured 0.22 Hz).
+// max_hz bounds the search.
+TEST(ResidualCutoff, EdgesOfTheRange) {
+  const std::vector<double> constant(500, 2.5);
+  Residual r = residual_cutoff(constant, 100.0);
+  ASSERT_EQ(r.rc, JK_OK);
+  EXPECT_EQ(r.fit.cutoff_hz, 0.04);
+  EXPECT_LT(r.fit.noise_rms, 1e-12);
+  std::vector<double> noise(2000);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> nd(0.0, 1.0);
+  for (double &v : noise) v = nd(rng);
+  r = residual_cutoff(noise, 100.0);
+  ASSERT_EQ(r.rc, JK_OK);
+  EXPECT_LT(r.fit.cutoff_hz, 0.05 * 40.0);
+  EXPECT_NEAR(r.fit.noise_rms, 1.0, 0.05);
+  std::vector<double> clean;
+  const std::vector<double> x = gait_signal(1000.0, 5.0, 0.001, &clean);
+  r = residual_cutoff(x, 1000.0, 50.0);
+  ASSERT_EQ(r.rc, JK_OK);
+  EXPECT_LE(r.fit.cutoff_hz, 50.0);
+  EXPECT_EQ(r.fit.fit_to_hz, 50.0);
+  EXPECT_EQ(r.fit.fit_from_hz, 25.0);
+  // a limit above 0.4 fs changes nothing
+  const Residual unlimited = residual_cutoff(x, 1000.0), high = residual_cutoff(x, 1000.0, 450.0);
+  EXPECT_EQ(std::memcmp(&unlimited.fit, &high.fit, sizeof high.fit), 0);
+}
+
+TEST(ResidualCutoff, RejectsBadArgumentsLeavingTheFitUnchanged) {
+  std::vector<double> x(100, 1.0), work(JK_RESIDUAL_WORK(100));
+  jk_residual_fit fit, before;
+  std::memset(&fit, 0x5a, sizeof fit);
+  before = fit;
+  EXPECT_EQ(jk_residual_cutoff(nullptr, 100, 100.0, 2, 0.0, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 2, 0.0, nullptr, &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 2, 0.0, work.data(), nullptr), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 0, 0.0, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 17, 0.0, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 0.0, 2, 0.0, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, kNan, 2, 0.0, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 2, -1.0, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 2, kInf, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 2, 1e-4, work.data(), &fit), JK_E_ARG);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 2, 100.0, 2, 0.0, work.data(), &fit), JK_E_SIZE);
+  EXPECT_EQ(jk_residual_cutoff(x.data(), INT_MAX - 10, 100.0, 2, 0.0, work.data(), &fit),
+            JK_E_SIZE);
+  x[50] = kNan;
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 2, 0.0, work.data(), &fit), JK_E_NONFINITE);
+  x[50] = kInf;
+  EXPECT_EQ(jk_residual_cutoff(x.data(), 100, 100.0, 2, 0.0, work.data(), &fit), JK_E_NONFINITE);
+  EXPECT_EQ(std::memcmp(&fit, &before, sizeof fit), 0) << "fit written on error";
+}
+
 // Time grids: uniform, irregular (steps varying by +-50 % sample to sample)
 // and smoothly non-uniform (t = u + 0.2 sin u, u uniform).
 std::vector<double> grid(int kind, int n, double h) {

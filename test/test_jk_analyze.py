@@ -320,6 +320,104 @@ class FilterTest(AnalyzeTest):
         np.testing.assert_allclose(c["qdd:swing"], 1.0, rtol=0, atol=1e-9)
 
 
+AUTO = re.compile(r"^jk_analyze: --cutoff auto: (?P<fc>\S+) Hz, the lowest of the positions' "
+                  r"residual-analysis cutoffs \(Winter 2009, sec\. 3\.4\.4\.3; noise line fitted "
+                  r"over (?P<lo>\S+)\.\.(?P<hi>\S+) Hz\): (?P<cols>.*)$")
+AUTO_COLUMN = re.compile(r"^(?P<col>q:\S+) (?P<fc>\S+) Hz \(noise rms (?P<noise>\S+)\)$")
+
+
+class AutoCutoffTest(AnalyzeTest):
+    """--cutoff auto: Winter's residual analysis, reported on stderr. Oracles:
+    the noise each input was made with, and a run with the reported cutoff."""
+
+    def run_auto(self, *args):
+        out = self.path("auto.csv")
+        rc, stdout, stderr = self.run_tool(*args, "--cutoff", "auto", "--out", out)
+        self.assertEqual(rc, 0, stderr)
+        lines = stderr.split("\n")
+        self.assertEqual(len(lines), 2, stderr)
+        m = AUTO.match(lines[0])
+        self.assertIsNotNone(m, stderr)
+        cols = {}
+        for part in m.group("cols").split(", "):
+            c = AUTO_COLUMN.match(part)
+            self.assertIsNotNone(c, part)
+            cols[c.group("col")] = (float(c.group("fc")), float(c.group("noise")))
+        with open(out) as f:
+            return float(m.group("fc")), (float(m.group("lo")), float(m.group("hi"))), cols, \
+                parse_csv(f.read())[1]
+
+    def test_bundled_walking_trial(self):
+        # made with 0.2 deg of Gaussian noise on each angle at 100 Hz
+        # (scripts/make_walking_trial.py): each column's noise estimate within
+        # 15 % of it (test_filter checks the estimator to that on known
+        # signals), the chosen cutoff the lowest column's, and at this noise
+        # and rate in Winter's 4..8 Hz range for gait kinematics
+        args = ["--urdf", self.urdf("leg3.urdf"),
+                "--states", os.path.join(SRC, "data", "leg3_walk_states.csv"),
+                "--wrenches", os.path.join(SRC, "data", "leg3_walk_wrenches.csv"),
+                "--gravity", "0,-9.81,0"]
+        fc, fit_range, cols, auto = self.run_auto(*args)
+        self.assertEqual(sorted(cols), ["q:ankle_joint", "q:hip_joint", "q:knee_joint"])
+        for col, (col_fc, noise) in cols.items():
+            self.assertAlmostEqual(noise / math.radians(0.2), 1.0, delta=0.15, msg=col)
+            self.assertGreaterEqual(col_fc, fc, col)
+        self.assertEqual(fc, min(c for c, _ in cols.values()))
+        self.assertTrue(4.0 <= fc <= 8.0, fc)
+        self.assertEqual(fit_range, (20.0, 40.0))  # 0.2..0.4 of the 100 Hz sampling
+        # the same as the cutoff given by hand (it is printed to 10 digits)
+        fixed = self.analyze(*args, "--cutoff", repr(fc))[1]
+        for k in fixed:
+            np.testing.assert_allclose(auto[k], fixed[k], rtol=1e-6, atol=1e-6, err_msg=k)
+
+    def test_follows_the_noise(self):
+        # a 1 Hz pendulum at 1 kHz: more noise, lower cutoff; the estimate
+        # within 15 % of the noise added; noise-free, nothing needs smoothing
+        # and the cutoff is high (above 50 Hz: the search ends at 400 Hz).
+        # Not with noise far above the signal's loss to a low cutoff (0.03 rad
+        # here): the residual then lies flat on the noise floor, and the
+        # crossing with the intercept moves by several Hz for a 1 % change
+        t = np.arange(3001) / 1000.0
+        q = pendulum_motion(t)[0]
+        rng = np.random.default_rng(5)
+        last = math.inf
+        for sigma in (0.0, 0.0003, 0.003):
+            states = self.path("states.csv")
+            write_csv(states, [("time", t), ("q:swing", q + rng.normal(0.0, sigma, t.size))])
+            fc, fit_range, cols, _ = self.run_auto("--urdf", self.pendulum(), "--states", states,
+                                                   "--gravity", "0,-9.81,0")
+            self.assertEqual(fit_range, (200.0, 400.0))
+            self.assertLess(fc, last, sigma)
+            last = fc
+            if sigma == 0.0:
+                self.assertGreater(fc, 50.0)
+            else:
+                self.assertAlmostEqual(cols["q:swing"][1] / sigma, 1.0, delta=0.15, msg=sigma)
+
+    def test_search_stays_below_the_wrenches_rate(self):
+        # states at 1 kHz, a wrench at 100 Hz: the cutoff must suit both
+        # (matched filtering), so the search ends at 40 Hz
+        t = np.arange(1001) / 1000.0
+        tw = np.arange(101) / 100.0
+        states, wrenches = self.path("states.csv"), self.path("wrenches.csv")
+        write_csv(states, [("time", t), ("q:swing", pendulum_motion(t)[0])])
+        write_csv(wrenches, [("time", tw), ("fx:arm", 0 * tw), ("fy:arm", 0 * tw + 1.0),
+                             ("fz:arm", 0 * tw)])
+        fc, fit_range, _, _ = self.run_auto("--urdf", self.pendulum(), "--states", states,
+                                            "--wrenches", wrenches, "--gravity", "0,-9.81,0")
+        self.assertEqual(fit_range, (20.0, 40.0))
+        self.assertLessEqual(fc, 40.0)
+
+    def test_needs_uniform_sampling_and_filtering(self):
+        t = np.arange(30) / 100.0
+        t[10] += 0.002
+        states = self.path("states.csv")
+        write_csv(states, [("time", t), ("q:swing", 0.1 * t)])
+        args = ["--urdf", self.pendulum(), "--states", states, "--cutoff", "auto"]
+        self.expect_error(args, 1, states, 12, 1, ["time step", "uniform"])
+        self.expect_error(args + ["--no-filter"], 2, words=["exclude"])
+
+
 class WrenchTest(AnalyzeTest):
     """Static poses: tau = -(r x F) . axis (the effort holding the leg against
     the external force), r from the joint to the point of application."""

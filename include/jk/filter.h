@@ -130,6 +130,55 @@ double jk_butter_step(const jk_butter *f, jk_butter_state *state, double x);
  * that filtering overflows. On error y is unchanged. */
 int jk_filtfilt(const jk_butter *f, const double *x, int n, double *y, double *work);
 
+/* Winter's residual analysis (D. A. Winter, "Biomechanics and Motor Control
+ * of Human Movement", 4th ed., 2009, sec. 3.4.4.3): the cutoff of a zero-lag
+ * low-pass that takes out about as much as the signal's noise and no more.
+ * The residual of a cutoff fc is the rms difference between the signal and
+ * its jk_filtfilt at fc (designed with jk_butter_lowpass_zerolag),
+ *   R(fc) = sqrt(mean((x - filtfilt_fc(x))^2)),
+ * which falls as fc rises. Where fc is above the signal's own content, what
+ * the filter removes is noise, and R falls along a straight line; its
+ * intercept at 0 Hz estimates the noise's rms. The chosen cutoff is the
+ * lowest fc whose residual is no more than that intercept: below it the
+ * filter starts to remove signal. */
+typedef struct jk_residual_fit {
+  double cutoff_hz;   /* the chosen cutoff, Hz */
+  double noise_rms;   /* intercept of the noise line, signal unit (>= 0) */
+  double slope;       /* of the noise line, signal unit per Hz */
+  double fit_from_hz; /* the noise region the line was fitted over, Hz */
+  double fit_to_hz;
+} jk_residual_fit;
+
+/* Points of the noise line's least-squares fit, spread evenly over
+ * [max_hz / 2, max_hz]. */
+#define JK_RESIDUAL_FIT_POINTS 10
+/* Doubles of work that jk_residual_cutoff needs for n samples. */
+#define JK_RESIDUAL_WORK(n) ((size_t)(n) + JK_FILTFILT_WORK(n))
+
+/* The residual-analysis cutoff of the uniformly sampled signal x (n >= 3
+ * samples at sample_hz), for zero-lag filters of `order` (each pass, as
+ * jk_butter_lowpass_zerolag). The search runs over
+ * [max_hz / 1000, max_hz], max_hz = 0.4 sample_hz unless a lower limit > 0 is
+ * given (e.g. the rate of another signal that must be filtered alike); the
+ * noise line is fitted over its upper half, which therefore must hold only
+ * noise: with a few hundred Hz of sampling this holds for human motion
+ * (content below ~15 Hz). The cutoff is bisected to 1e-4 of itself. A
+ * residual already at or below the intercept at max_hz / 1000 (a signal with
+ * no noise and nothing to remove, e.g. a constant or a line) gives that lowest
+ * cutoff; pure noise gives one near it (within a few % of max_hz: the
+ * intercept's sampling error moves the crossing on a residual that is flat
+ * there); one still above it at max_hz (a noise line that
+ * rises: not noise) gives max_hz. About 30 jk_filtfilt calls.
+ * work (JK_RESIDUAL_WORK(n) doubles) must not overlap x.
+ * Returns JK_OK; JK_E_ARG if a pointer is NULL, order is outside
+ * 1..JK_BUTTER_MAX_ORDER, sample_hz is not finite and > 0 or max_hz is not
+ * finite or negative, or the search range is too low for a filter design
+ * (max_hz / 1000 below JK_BUTTER_MIN_RATIO sample_hz); JK_E_SIZE if n < 3 or
+ * too large for jk_filtfilt; JK_E_NONFINITE if x holds NaN or Inf or
+ * filtering it overflows. *fit is unchanged on error. */
+int jk_residual_cutoff(const double *x, int n, double sample_hz, int order, double max_hz,
+                       double *work, jk_residual_fit *fit);
+
 /* First derivative dx (n) of samples x (n) at strictly increasing times t (n),
  * second-order accurate for any spacing: inside, the slope at t[i] of the
  * parabola through samples i-1, i, i+1,

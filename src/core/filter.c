@@ -168,6 +168,103 @@ int jk_filtfilt(const jk_butter *f, const double *x, int n, double *y, double *w
   return JK_OK;
 }
 
+/* R(fc) of jk_residual_cutoff; y (n) and work as jk_filtfilt's. */
+static int residual(const double *x, int n, double fs, int order, double fc, double *y,
+                    double *work, double *r) {
+  jk_butter f;
+  double sum = 0.0;
+  int i, rc;
+  if (jk_butter_lowpass_zerolag(&f, order, fc, fs) != JK_OK) {
+    return JK_E_ARG;
+  }
+  rc = jk_filtfilt(&f, x, n, y, work);
+  if (rc != JK_OK) {
+    return rc;
+  }
+  for (i = 0; i < n; i++) {
+    double e = x[i] - y[i];
+    sum += e * e;
+  }
+  *r = sqrt(sum / n);
+  return isfinite(*r) ? JK_OK : JK_E_NONFINITE;
+}
+
+int jk_residual_cutoff(const double *x, int n, double sample_hz, int order, double max_hz,
+                       double *work, jk_residual_fit *fit) {
+  double hi, lo, fc[JK_RESIDUAL_FIT_POINTS], r[JK_RESIDUAL_FIT_POINTS];
+  double mf = 0.0, mr = 0.0, sff = 0.0, sfr = 0.0, slope, a, rlo, rhi, below, above;
+  double *y = work, *fwork = work + (n > 0 ? n : 0);
+  int k, rc;
+  if (!x || !work || !fit || order < 1 || order > JK_BUTTER_MAX_ORDER || !isfinite(sample_hz) ||
+      sample_hz <= 0.0 || !isfinite(max_hz) || max_hz < 0.0) {
+    return JK_E_ARG;
+  }
+  if (n < 3 || n > INT_MAX - 2 * JK_FILTFILT_MAX_PAD) {
+    return JK_E_SIZE;
+  }
+  hi = 0.4 * sample_hz;
+  if (max_hz > 0.0 && max_hz < hi) {
+    hi = max_hz;
+  }
+  lo = hi / 1000.0;
+  if (lo < JK_BUTTER_MIN_RATIO * sample_hz) {
+    return JK_E_ARG;
+  }
+
+  /* the noise line, least squares over the upper half */
+  for (k = 0; k < JK_RESIDUAL_FIT_POINTS; k++) {
+    fc[k] = 0.5 * hi * (1.0 + (double)k / (JK_RESIDUAL_FIT_POINTS - 1));
+    rc = residual(x, n, sample_hz, order, fc[k], y, fwork, &r[k]);
+    if (rc != JK_OK) {
+      return rc;
+    }
+    mf += fc[k] / JK_RESIDUAL_FIT_POINTS;
+    mr += r[k] / JK_RESIDUAL_FIT_POINTS;
+  }
+  for (k = 0; k < JK_RESIDUAL_FIT_POINTS; k++) {
+    sff += (fc[k] - mf) * (fc[k] - mf);
+    sfr += (fc[k] - mf) * (r[k] - mr);
+  }
+  slope = sfr / sff;
+  a = mr - slope * mf;
+  if (a < 0.0) {
+    a = 0.0;
+  }
+
+  /* the lowest cutoff whose residual is at most a: R falls with fc */
+  rc = residual(x, n, sample_hz, order, lo, y, fwork, &rlo);
+  if (rc != JK_OK) {
+    return rc;
+  }
+  rhi = r[JK_RESIDUAL_FIT_POINTS - 1];
+  if (rlo <= a) {
+    below = above = lo;
+  } else if (rhi > a) {
+    below = above = hi;
+  } else {
+    below = lo; /* R(below) > a >= R(above) */
+    above = hi;
+    while (above - below > 1e-4 * above) {
+      double mid = 0.5 * (below + above), rmid;
+      rc = residual(x, n, sample_hz, order, mid, y, fwork, &rmid);
+      if (rc != JK_OK) {
+        return rc;
+      }
+      if (rmid > a) {
+        below = mid;
+      } else {
+        above = mid;
+      }
+    }
+  }
+  fit->cutoff_hz = above;
+  fit->noise_rms = a;
+  fit->slope = slope;
+  fit->fit_from_hz = fc[0];
+  fit->fit_to_hz = fc[JK_RESIDUAL_FIT_POINTS - 1];
+  return JK_OK;
+}
+
 static int check_series(const double *t, const double *x, int n, const double *out) {
   int i;
   if (!t || !x || !out) {

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -45,11 +46,11 @@ constexpr double kDefaultMimicTolerance = 1e-4;
 
 const char kHelp[] =
     "usage: jk_analyze --urdf MODEL.urdf --states STATES.csv [--wrenches WRENCHES.csv]\n"
-    "                  [--gravity GX,GY,GZ] [--cutoff HZ | --no-filter] [--out OUT.csv]\n"
+    "                  [--gravity GX,GY,GZ] [--cutoff HZ|auto | --no-filter] [--out OUT.csv]\n"
     "                  [--params NODE.yaml] [--mimic-tolerance X] [--repair-inertia]\n"
     "       jk_analyze --urdf MODEL.urdf --bag TRIAL.bag [--joint-states TOPIC]\n"
     "                  [--wrench TOPIC=LINK ...] [--params NODE.yaml] [--gravity GX,GY,GZ]\n"
-    "                  [--cutoff HZ | --no-filter] [--out OUT.csv] [--out-bag OUT.bag]\n"
+    "                  [--cutoff HZ|auto | --no-filter] [--out OUT.csv] [--out-bag OUT.bag]\n"
     "                  [--mimic-tolerance X] [--repair-inertia]\n"
     "                  [--gait LINK ... --report DIR [gait options]]\n"
     "                  [--conventions FILE.yaml] [--sto OUT.sto]\n"
@@ -116,6 +117,10 @@ const char kHelp[] =
     "             its force and its moment about the world origin, so a centre of\n"
     "             pressure is never filtered directly. Needs uniform sampling: time\n"
     "             steps within 1% of the median step.\n"
+    "--cutoff auto\n"
+    "             choose the cutoff by Winter's residual analysis of each position\n"
+    "             column (the lowest of theirs, for positions and wrenches alike),\n"
+    "             said on stderr with each column's noise estimate.\n"
     "--no-filter  no filtering (then time steps may vary).\n"
     "--out        output file, written only when complete (default stdout).\n"
     "--mimic-tolerance X\n"
@@ -162,6 +167,7 @@ struct Options {
   bool have_gravity = false;
   double gravity[3] = {0, 0, 0};
   bool have_cutoff = false;
+  bool auto_cutoff = false;  // --cutoff auto: chosen by residual analysis
   double cutoff_hz = kDefaultCutoffHz;
   int filter_order = kFilterOrder;
   bool filter = true;
@@ -308,9 +314,11 @@ bool parse_args(int argc, char **argv, Options *o) {
       if (!(o->mimic_tolerance >= 0)) throw UsageError("--mimic-tolerance must be >= 0");
       o->have_mimic_tolerance = true;
     } else {  // --cutoff
-      o->cutoff_hz = parse_numbers(arg, value, 1)[0];
-      if (!(o->cutoff_hz > 0)) throw UsageError("--cutoff must be > 0 Hz");
       o->have_cutoff = true;
+      o->auto_cutoff = value == "auto";
+      if (o->auto_cutoff) continue;
+      o->cutoff_hz = parse_numbers(arg, value, 1)[0];
+      if (!(o->cutoff_hz > 0)) throw UsageError("--cutoff must be > 0 Hz (or auto)");
     }
   }
   if (o->have_cutoff && !o->filter) throw UsageError("--cutoff and --no-filter exclude each other");
@@ -429,6 +437,45 @@ void filter_columns(const jk::csv::Table &t, double step, double cutoff_hz, int 
     if (rc != JK_OK)
       t.fail_table(std::string("filtering failed: ") + jk_strerror(rc));
   }
+}
+
+// --cutoff auto: Winter's residual analysis (jk_residual_cutoff) of every
+// position column, and the lowest of their cutoffs for all of them and the
+// wrenches. Matched filtering needs one cutoff, and the moments need the
+// accelerations, whose noise grows with the cutoff's 2.5th power while the
+// analysis balances the positions' errors: of the columns' cutoffs the lowest
+// errs on the side that matters for kinetics (measured in
+// docs/jk_analyze.md: the highest doubled the hip's error). The search
+// stays below 0.4 times the lowest sampling rate, so that the wrenches can
+// take the cutoff too. Said on stderr, per column.
+double residual_cutoff(const jk::csv::Table &states,
+                       const std::vector<jk::csv::Table> &wrenches, int order) {
+  const int tc = time_column(states);
+  const double step = check_time(states, tc, 3, "to choose a cutoff (--cutoff auto)", true);
+  double max_hz = 0.4 / step;
+  for (const jk::csv::Table &w : wrenches)
+    max_hz = std::min(max_hz, 0.4 / check_time(w, time_column(w), 2, "to interpolate", true));
+  std::vector<double> work(JK_RESIDUAL_WORK(states.rows()));
+  double chosen = std::numeric_limits<double>::infinity();
+  std::string per_column;
+  for (std::size_t c = 0; c < states.names.size(); c++) {
+    if (states.names[c].compare(0, 2, "q:") != 0) continue;
+    jk_residual_fit fit;
+    const int rc = jk_residual_cutoff(states.columns[c].data(), static_cast<int>(states.rows()),
+                                      1.0 / step, order, max_hz, work.data(), &fit);
+    if (rc != JK_OK)
+      states.fail_header(c, std::string("--cutoff auto: residual analysis failed: ") +
+                                jk_strerror(rc));
+    chosen = std::min(chosen, fit.cutoff_hz);
+    per_column += (per_column.empty() ? "" : ", ") + states.names[c] + " " +
+                  num(fit.cutoff_hz) + " Hz (noise rms " + num(fit.noise_rms) + ")";
+  }
+  if (per_column.empty()) return kDefaultCutoffHz;  // read_states names the missing columns
+  report("--cutoff auto: " + num(chosen) +
+         " Hz, the lowest of the positions' residual-analysis cutoffs (Winter 2009, "
+         "sec. 3.4.4.3; noise line fitted over " + num(max_hz / 2) + ".." + num(max_hz) +
+         " Hz): " + per_column);
+  return chosen;
 }
 
 // Positions, velocities and accelerations used, per joint, per sample.
@@ -841,6 +888,7 @@ void run(Options o) {
     if (!o.out_bag.empty())
       bag.reset(new jk::bag::KineticsBagWriter(o.out_bag, *m, std::move(trial.stamps)));
   }
+  if (o.filter && o.auto_cutoff) o.cutoff_hz = residual_cutoff(states, wrenches, o.filter_order);
   const Kinematics k = read_states(states, o, *m, joints);
   std::vector<LinkLoad> loads;
   for (const jk::csv::Table &w : wrenches) {

@@ -1,0 +1,107 @@
+#!/usr/bin/python3
+"""How the cutoff choice bears on jk_analyze's moments, against known truth.
+
+Usage: /usr/bin/python3 scripts/cutoff_accuracy.py [JK_ANALYZE] [--bag BAG]
+       (after scripts/build.sh; default devel/lib/joint_kinetics/jk_analyze
+       and data/leg3_sim.bag)
+
+The bag is jk_simulator's recording of the hip-fixed leg3 walking on its
+force plate (1 kHz joint states and plate, and /true_efforts: the efforts
+the simulator applied). For each noise level it writes a copy whose joint
+positions carry Gaussian noise (fixed seed; the 0.2 deg level also 2 N on
+each force component), runs `jk_analyze --bag` with each cutoff, and prints
+per joint the RMS difference of tau from the truth as a percentage of the
+truth's peak |tau|, over every joint state, as a markdown table. With
+--cutoff auto the chosen cutoff is shown too.
+"""
+import argparse
+import math
+import os
+import random
+import re
+import subprocess
+import sys
+import tempfile
+
+import rosbag
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+NOISE = [(0.0, 0.0), (0.05, 0.0), (0.2, 2.0)]  # deg on each angle, N on each force
+CUTOFFS = ["6", "10", "20", "auto"]
+
+
+def noisy_copy(src, dst, deg, newton):
+    rng = random.Random(20261218)
+    with rosbag.Bag(dst, "w") as out:
+        for topic, m, t in rosbag.Bag(src).read_messages():
+            if topic == "/joint_states":
+                m.position = [p + rng.gauss(0.0, math.radians(deg)) for p in m.position]
+            elif topic == "/force_plate/wrench" and newton > 0:
+                for axis in "xyz":
+                    f = m.wrench.force
+                    setattr(f, axis, getattr(f, axis) + rng.gauss(0.0, newton))
+            out.write(topic, m, t)
+
+
+def truth(bag):
+    first = next(m.header.stamp.to_nsec()
+                 for _, m, _ in rosbag.Bag(bag).read_messages(topics=["/joint_states"]))
+    return {m.header.stamp.to_nsec() - first: dict(zip(m.name, m.effort))
+            for _, m, _ in rosbag.Bag(bag).read_messages(topics=["/true_efforts"])}
+
+
+def errors(out_csv, true):
+    with open(out_csv) as f:
+        names = f.readline().strip().split(",")
+        rows = [[float(x) for x in line.split(",")] for line in f]
+    res = {}
+    for c, name in enumerate(names):
+        if not name.startswith("tau:"):
+            continue
+        joint, e2, peak, n = name[4:], 0.0, 0.0, 0
+        for r in rows:
+            t = true.get(round(r[0] * 1e6) * 1000)  # stamps are whole microseconds
+            if t is None:
+                continue
+            e2 += (r[c] - t[joint]) ** 2
+            peak = max(peak, abs(t[joint]))
+            n += 1
+        if n == 0:
+            sys.exit("cutoff_accuracy: no output row matches a /true_efforts stamp")
+        res[joint] = 100.0 * math.sqrt(e2 / n) / peak
+    return res
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("jk_analyze", nargs="?",
+                   default=os.path.join(HERE, "..", "devel", "lib", "joint_kinetics", "jk_analyze"))
+    p.add_argument("--bag", default=os.path.join(HERE, "..", "data", "leg3_sim.bag"))
+    a = p.parse_args()
+    true = truth(a.bag)
+    urdf = os.path.join(HERE, "..", "urdf", "leg3.urdf")
+    print("| noise | cutoff | hip | knee | ankle |\n|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for deg, newton in NOISE:
+            bag = os.path.join(tmp, "noisy.bag")
+            noisy_copy(a.bag, bag, deg, newton)
+            for cutoff in CUTOFFS:
+                out = os.path.join(tmp, "out.csv")
+                run = subprocess.run([a.jk_analyze, "--urdf", urdf, "--bag", bag,
+                                      "--wrench", "/force_plate/wrench=foot",
+                                      "--gravity", "0,-9.81,0", "--cutoff", cutoff, "--out", out],
+                                     capture_output=True, text=True)
+                if run.returncode != 0:
+                    sys.exit(run.stderr.strip())
+                label = cutoff + " Hz"
+                m = re.search(r"--cutoff auto: (\S+) Hz", run.stderr)
+                if m:
+                    label = "auto (%.1f Hz)" % float(m.group(1))
+                e = errors(out, true)
+                print("| %s deg%s | %s | %s |" % (
+                    deg, ", %g N" % newton if newton else "", label,
+                    " | ".join("%.2f %%" % e[j] for j in ("hip_joint", "knee_joint", "ankle_joint"))))
+
+
+if __name__ == "__main__":
+    main()
