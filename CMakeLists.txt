@@ -173,6 +173,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   jk_test(test_model)
   jk_test(test_data)
   jk_test(test_kinematics jk_kdl_compare)
+  target_include_directories(test_kinematics PRIVATE src/core)  # core.h: jk_sincos
   jk_test(test_rnea jk_kdl_compare)
   jk_test(test_crba jk_kdl_compare)
   jk_test(test_aba jk_kdl_compare)

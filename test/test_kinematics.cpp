@@ -1,5 +1,6 @@
-// src/core/kinematics.c: jk_kinematics, jk_link_pose, jk_wrench_world and
-// jk_wrench_link. Oracles: a wrench stated in a link frame equals the same
+// src/core/kinematics.c: jk_kinematics, jk_link_pose, jk_wrench_world,
+// jk_wrench_link and the joint angles' jk_sincos. Oracles: glibc's sin and
+// cos; a wrench stated in a link frame equals the same
 // wrench stated in the world at the link's pose, on random trees with every
 // joint type; joint axes a rounding away from a coordinate axis kept exactly
 // (against Orocos KDL: every quantity of kdl_compare.h); bad inputs. (Every
@@ -7,8 +8,58 @@
 // kdl_compare.cpp, random_wrenches.)
 #include "jk_test_util.h"
 #include "kdl_compare.h"
+extern "C" {
+#include "core.h"  // the internal jk_sincos
+}
 
 namespace {
+
+// distance in units in the last place of want
+double ulps(double got, double want) {
+  double ulp = std::nextafter(std::fabs(want), INFINITY) - std::fabs(want);
+  return std::fabs(got - want) / ulp;
+}
+
+// jk_sincos against glibc: random angles of a few turns and up to the
+// 1e5 rad where the reduction hands over, angles within 1e-6 of multiples
+// of pi/2 (where the reduction cancels most), and beyond 1e5, NaN and Inf,
+// which go to libm itself. Within 3 ulp (measured 2: the rounding of the
+// polynomials; glibc is itself within 1); every chunk length, because the
+// vector loop and its remainder are different code.
+TEST(Kinematics, SinCosWithinThreeUlpOfLibm) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  double worst = 0.0;
+  for (int rep = 0; rep < 20000; rep++) {
+    const int n = 1 + rep % 17;
+    std::vector<double> x(n), s(n), c(n);
+    for (int k = 0; k < n; k++) {
+      const int kind = (rep + k) % 3;
+      x[k] = kind == 0   ? 10.0 * u(rng)
+             : kind == 1 ? 1e5 * u(rng)
+                         : std::round(1000.0 * u(rng)) * (M_PI / 2) + 1e-6 * u(rng);
+    }
+    jk_sincos(x.data(), n, s.data(), c.data());
+    for (int k = 0; k < n; k++) {
+      worst = std::max({worst, ulps(s[k], std::sin(x[k])), ulps(c[k], std::cos(x[k]))});
+      ASSERT_LE(ulps(s[k], std::sin(x[k])), 3.0) << x[k];
+      ASSERT_LE(ulps(c[k], std::cos(x[k])), 3.0) << x[k];
+    }
+  }
+  EXPECT_GT(worst, 0.0);  // not libm itself
+  const double big[] = {1.00001e5, -3e7, 1e300, INFINITY, -INFINITY, NAN, 0.0, -0.0};
+  double s[8], c[8];
+  jk_sincos(big, 8, s, c);
+  for (int k = 0; k < 3; k++) {
+    EXPECT_EQ(s[k], std::sin(big[k])) << big[k];
+    EXPECT_EQ(c[k], std::cos(big[k])) << big[k];
+  }
+  for (int k = 3; k < 6; k++) EXPECT_TRUE(std::isnan(s[k]) && std::isnan(c[k])) << big[k];
+  EXPECT_EQ(s[6], 0.0);
+  EXPECT_EQ(c[6], 1.0);
+  EXPECT_EQ(s[7], 0.0);
+  EXPECT_EQ(c[7], 1.0);
+}
 
 TEST(Kinematics, LinkAndWorldWrenchesAgree) {
   std::mt19937 rng(18);

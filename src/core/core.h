@@ -228,6 +228,27 @@ int jk_check_q(const jk_model *m, jk_data *d, const double *q);
 /* jk_kinematics without the world poses (d->Xrot, Xpos, S only) */
 int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
 
+/* A loop the compiler vectorizes gets a second copy for x86-64-v3 (AVX2,
+ * FMA), chosen at load time by the CPU (GCC's target_clones; a Debian
+ * package may not assume AVX2, and the copy runs 2-3x faster where it is
+ * there). Not under clang or the sanitizers, whose ifunc support differs. */
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
+    !defined(__SANITIZE_ADDRESS__)
+#define JK_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define JK_CLONES
+#endif
+
+/* s[k] = sin(x[k]), c[k] = cos(x[k]) for k < n, within 2 ulp of glibc's
+ * (measured over 1e5 random angles and angles near multiples of pi/2; the
+ * error is the final rounding of the polynomials). Arguments beyond
+ * |x| = 1e5 rad, and NaN or Inf, go to libm. x, s, c must not overlap. */
+void jk_sincos(const double *x, int n, double *s, double *c);
+
+/* R = rotation by the angle whose sine and cosine are s, c about the unit
+ * axis a (Rodrigues) */
+void jk_axis_rot(double R[9], const double a[3], double s, double c);
+
 /* the passes of jk_rnea and jk_crba on the transforms jk_joint_kinematics
  * left in d, without input checks: for callers that need several of them
  * at one q (qd, qdd, fext may be NULL = zero). The RNEA pass writes body

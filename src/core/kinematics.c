@@ -7,12 +7,12 @@
 
 /* joint transform of body i at its coordinates qi: child pose in the joint
  * frame (RJ, pJ), and the motion subspace columns S (body coords) */
-static void joint_transform(const jk_model *m, int i, const double *qi, double RJ[9], double pJ[3],
-                            double *S) {
+static void joint_transform(const jk_model *m, int i, const double *qi, double sn, double cs,
+                            double RJ[9], double pJ[3], double *S) {
   const double *a = m->body_axis + 3 * i;
   switch (m->body_jnttype[i]) {
-    case JK_JOINT_REVOLUTE:
-      jk_axis_angle(RJ, a, qi[0]);
+    case JK_JOINT_REVOLUTE: /* sn, cs: sine and cosine of qi[0] */
+      jk_axis_rot(RJ, a, sn, cs);
       pJ[0] = pJ[1] = pJ[2] = 0;
       S[0] = a[0];
       S[1] = a[1];
@@ -69,11 +69,11 @@ void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i,
   cJ[5] = -c[2];
 }
 
-/* E = (Rt Rot(e_k, angle))^T: the rotation only mixes two columns of Rt */
-static void revolute_axis_aligned(double E[9], const double Rt[9], int code, double angle) {
+/* E = (Rt Rot(e_k, angle))^T, s and c the angle's sine and cosine: the
+ * rotation only mixes two columns of Rt */
+static void revolute_axis_aligned(double E[9], const double Rt[9], int code, double s, double c) {
   static const int next[5] = {1, 2, 0, 1, 2};
   int k = (code > 0 ? code : -code) - 1, i1 = next[k], i2 = next[k + 1];
-  double s = sin(angle), c = cos(angle);
   if (code < 0) s = -s;
   for (int e = 0; e < 3; e++) {
     double a = Rt[3 * e + i1], b = Rt[3 * e + i2];
@@ -83,6 +83,58 @@ static void revolute_axis_aligned(double E[9], const double Rt[9], int code, dou
   }
 }
 
+JK_CLONES void jk_sincos(const double *x, int n, double *s, double *c) {
+  /* k = x / (pi/2) rounded, r = x - k pi/2 in [-pi/4, pi/4] with pi/2 split
+   * into 33 + 33 + 53 bits (Cody and Waite), so that k p1 and k p2 are exact
+   * for |k| < 2^20; then Taylor series to r^17 and r^18 (the next terms are
+   * below 1e-19 on that interval) */
+  static const double two_over_pi = 0.6366197723675814, round = 0x1.8p52;
+  static const double p1 = 0x1.921fb54400000p+0, p2 = 0x1.0b4611a600000p-34,
+                      p3 = 0x1.3198a2e037073p-69;
+  for (int i = 0; i < n; i++) {
+    double kd = (x[i] * two_over_pi + round) - round;
+    double r = ((x[i] - kd * p1) - kd * p2) - kd * p3, z = r * r;
+    double sr =
+        r + r * z *
+                (-1.0 / 6 +
+                 z * (1.0 / 120 +
+                      z * (-1.0 / 5040 +
+                           z * (1.0 / 362880 +
+                                z * (-1.0 / 39916800 +
+                                     z * (1.0 / 6227020800.0 +
+                                          z * (-1.0 / 1307674368000.0 +
+                                               z * (1.0 / 355687428096000.0))))))));
+    double cr =
+        1.0 +
+        z * (-0.5 +
+             z * (1.0 / 24 +
+                  z * (-1.0 / 720 +
+                       z * (1.0 / 40320 +
+                            z * (-1.0 / 3628800 +
+                                 z * (1.0 / 479001600 +
+                                      z * (-1.0 / 87178291200.0 +
+                                           z * (1.0 / 20922789888000.0 +
+                                                z * (-1.0 / 6402373705728000.0)))))))));
+    /* the quadrant in exact floating arithmetic (no branch, so the loop
+     * vectorizes): odd = k mod 2, sin's sign (-1)^floor(k/2), cos's
+     * (-1)^floor((k+1)/2) */
+    double odd = fabs(kd - 2.0 * ((kd * 0.5 + round) - round));
+    double hs = (kd - odd) * 0.5, hc = (kd + odd) * 0.5;
+    double ps = fabs(hs - 2.0 * ((hs * 0.5 + round) - round));
+    double pc = fabs(hc - 2.0 * ((hc * 0.5 + round) - round));
+    s[i] = (1.0 - 2.0 * ps) * (odd * cr + (1.0 - odd) * sr);
+    c[i] = (1.0 - 2.0 * pc) * (odd * sr + (1.0 - odd) * cr);
+  }
+  for (int i = 0; i < n; i++)
+    if (!(fabs(x[i]) <= 1e5)) {
+      s[i] = sin(x[i]);
+      c[i] = cos(x[i]);
+    }
+}
+
+/* bodies whose joint sines and cosines are taken together (jk_sincos) */
+#define JK_SINCOS_CHUNK 16
+
 int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q) {
   if (!m || !d) return JK_E_ARG;
   int rc = jk_check_q(m, d, q);
@@ -90,29 +142,38 @@ int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q) {
   static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
   memcpy(d->Xrot, I3, sizeof I3);
   memset(d->Xpos, 0, 3 * sizeof(double));
-  for (int i = 1; i < m->nbody; i++) {
-    const double *Rt = m->body_rot + 9 * i, *pt = m->body_pos + 3 * i;
-    double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i, *S = d->S + 6 * m->body_dofadr[i];
-    int code = m->body_axis_code[i];
-    if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code) {
-      /* the common case, without the general rotation product */
-      const double *a = m->body_axis + 3 * i;
-      revolute_axis_aligned(E, Rt, code, q[m->body_qadr[i]]);
-      memcpy(r, pt, 3 * sizeof(double));
-      S[0] = a[0];
-      S[1] = a[1];
-      S[2] = a[2];
-      S[3] = S[4] = S[5] = 0;
-      continue;
-    }
-    double RJ[9], pJ[3], R[9], t[3];
-    joint_transform(m, i, q + m->body_qadr[i], RJ, pJ, S);
-    /* child pose in parent: tree placement then joint motion */
-    jk33_mul(R, Rt, RJ);
-    jk3_mul(t, Rt, pJ);
-    for (int a = 0; a < 3; a++) {
-      r[a] = pt[a] + t[a];
-      for (int b = 0; b < 3; b++) E[3 * a + b] = R[3 * b + a];
+  for (int i0 = 1; i0 < m->nbody; i0 += JK_SINCOS_CHUNK) {
+    int n = m->nbody - i0 < JK_SINCOS_CHUNK ? m->nbody - i0 : JK_SINCOS_CHUNK;
+    double angle[JK_SINCOS_CHUNK] = {0}, sn[JK_SINCOS_CHUNK], cs[JK_SINCOS_CHUNK];
+    for (int k = 0; k < n; k++)
+      angle[k] = m->body_jnttype[i0 + k] == JK_JOINT_REVOLUTE ? q[m->body_qadr[i0 + k]] : 0;
+    /* whole vectors: a scalar remainder of this loop costs more than lanes */
+    jk_sincos(angle, (n + 3) & ~3, sn, cs);
+    for (int k = 0; k < n; k++) {
+      int i = i0 + k;
+      const double *Rt = m->body_rot + 9 * i, *pt = m->body_pos + 3 * i;
+      double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i, *S = d->S + 6 * m->body_dofadr[i];
+      int code = m->body_axis_code[i];
+      if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code) {
+        /* the common case, without the general rotation product */
+        const double *a = m->body_axis + 3 * i;
+        revolute_axis_aligned(E, Rt, code, sn[k], cs[k]);
+        memcpy(r, pt, 3 * sizeof(double));
+        S[0] = a[0];
+        S[1] = a[1];
+        S[2] = a[2];
+        S[3] = S[4] = S[5] = 0;
+        continue;
+      }
+      double RJ[9], pJ[3], R[9], t[3];
+      joint_transform(m, i, q + m->body_qadr[i], sn[k], cs[k], RJ, pJ, S);
+      /* child pose in parent: tree placement then joint motion */
+      jk33_mul(R, Rt, RJ);
+      jk3_mul(t, Rt, pJ);
+      for (int a = 0; a < 3; a++) {
+        r[a] = pt[a] + t[a];
+        for (int b = 0; b < 3; b++) E[3 * a + b] = R[3 * b + a];
+      }
     }
   }
   d->error[0] = 0;

@@ -2,7 +2,11 @@
 #include "core.h"
 
 void jk_axis_angle(double R[9], const double a[3], double angle) {
-  double s = sin(angle), c = cos(angle), t = 1 - c;
+  jk_axis_rot(R, a, sin(angle), cos(angle));
+}
+
+void jk_axis_rot(double R[9], const double a[3], double s, double c) {
+  double t = 1 - c;
   R[0] = t * a[0] * a[0] + c;
   R[1] = t * a[0] * a[1] - s * a[2];
   R[2] = t * a[0] * a[2] + s * a[1];
