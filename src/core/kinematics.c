@@ -83,6 +83,13 @@ static void revolute_axis_aligned(double E[9], const double Rt[9], int code, dou
   }
 }
 
+/* c[0] + z (c[1] + z (... c[n-1])) */
+static inline double horner(double z, const double *c, int n) {
+  double p = c[n - 1];
+  for (int k = n - 2; k >= 0; k--) p = c[k] + z * p;
+  return p;
+}
+
 JK_CLONES void jk_sincos(const double *x, int n, double *s, double *c) {
   /* k = x / (pi/2) rounded, r = x - k pi/2 in [-pi/4, pi/4] with pi/2 split
    * into 33 + 33 + 53 bits (Cody and Waite), so that k p1 and k p2 are exact
@@ -91,30 +98,28 @@ JK_CLONES void jk_sincos(const double *x, int n, double *s, double *c) {
   static const double two_over_pi = 0.6366197723675814, round = 0x1.8p52;
   static const double p1 = 0x1.921fb54400000p+0, p2 = 0x1.0b4611a600000p-34,
                       p3 = 0x1.3198a2e037073p-69;
+  /* (-1)^k / (2k+1)! and (-1)^k / (2k)!, k >= 1 */
+  static const double sin_coef[8] = {-1.0 / 6,
+                                     1.0 / 120,
+                                     -1.0 / 5040,
+                                     1.0 / 362880,
+                                     -1.0 / 39916800,
+                                     1.0 / 6227020800.0,
+                                     -1.0 / 1307674368000.0,
+                                     1.0 / 355687428096000.0};
+  static const double cos_coef[9] = {-1.0 / 2,
+                                     1.0 / 24,
+                                     -1.0 / 720,
+                                     1.0 / 40320,
+                                     -1.0 / 3628800,
+                                     1.0 / 479001600,
+                                     -1.0 / 87178291200.0,
+                                     1.0 / 20922789888000.0,
+                                     -1.0 / 6402373705728000.0};
   for (int i = 0; i < n; i++) {
     double kd = (x[i] * two_over_pi + round) - round;
     double r = ((x[i] - kd * p1) - kd * p2) - kd * p3, z = r * r;
-    double sr =
-        r + r * z *
-                (-1.0 / 6 +
-                 z * (1.0 / 120 +
-                      z * (-1.0 / 5040 +
-                           z * (1.0 / 362880 +
-                                z * (-1.0 / 39916800 +
-                                     z * (1.0 / 6227020800.0 +
-                                          z * (-1.0 / 1307674368000.0 +
-                                               z * (1.0 / 355687428096000.0))))))));
-    double cr =
-        1.0 +
-        z * (-0.5 +
-             z * (1.0 / 24 +
-                  z * (-1.0 / 720 +
-                       z * (1.0 / 40320 +
-                            z * (-1.0 / 3628800 +
-                                 z * (1.0 / 479001600 +
-                                      z * (-1.0 / 87178291200.0 +
-                                           z * (1.0 / 20922789888000.0 +
-                                                z * (-1.0 / 6402373705728000.0)))))))));
+    double sr = r + r * z * horner(z, sin_coef, 8), cr = 1.0 + z * horner(z, cos_coef, 9);
     /* the quadrant in exact floating arithmetic (no branch, so the loop
      * vectorizes): odd = k mod 2, sin's sign (-1)^floor(k/2), cos's
      * (-1)^floor((k+1)/2) */
