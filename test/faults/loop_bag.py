@@ -55,7 +55,10 @@ def check(played, outputs, jumps):
     if loops < 20:
         print("fewer than 20 loops recorded")
         return 1
-    if jumps != loops - 1:
+    # one more jump than restarts recorded: the player was stopped after a
+    # loop's clock went back (the node logs the jump on /clock) and before
+    # that loop's first joint state was answered; seen on a loaded machine
+    if jumps not in (loops - 1, loops):
         print("%d jumps logged for %d loop restarts: not one reset per loop" % (jumps, loops - 1))
         return 1
     if short:
