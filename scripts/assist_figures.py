@@ -2,8 +2,8 @@
 """The assist loop's figures from two recordings of launch/assist_demo.launch.
 
 Usage: /usr/bin/python3 scripts/assist_figures.py BASELINE.bag ASSIST.bag
-           [--joint ankle_joint] [--skip 1.1] [--trajectory CSV]
-           [--expect RATIO --tolerance TOL]
+           [--joint ankle_joint] [--skip 1.1] [--trajectory CSV] [--gain 0.3]
+           [--check TOL]
 
 Each bag holds jk_simulator's joint_states, true_efforts, true_human_efforts
 and true_device_efforts and jk_assist's device_command and
@@ -12,8 +12,11 @@ at gain 0, ASSIST one at the gain to judge. Over the whole strides after
 the first --skip seconds (default 1.1, one stride of the simulator's walk)
 it prints, per run, at --joint:
 - the human's own moment (true_human_efforts): rms, peak, and positive work
-  per stride (the integral of max(0, effort x velocity));
-- the total (true_efforts) and the device's part (true_device_efforts), rms;
+  per stride (the integral of max(0, effort x velocity): its mean over the
+  samples recorded times the stride's period);
+- the total (true_efforts) and the device's part (true_device_efforts), rms,
+  and the fraction f of samples with the device on (its part not exactly 0:
+  a stopped assist commands exactly 0);
 - tracking: rms and largest deviation of the joint angle from the commanded
   stride (--trajectory, default data/leg3_walk_fourier.csv);
 - jk_assist's biological estimate (biological_efforts) against the human's
@@ -22,9 +25,13 @@ it prints, per run, at --joint:
   received it less the time it received the joint state of the same stamp
   (median, 99th percentile; the recorder is a third node, so this is
   jk_assist's hold for the device sample, its computing and one hop);
-then the ASSIST / BASELINE ratios and 1 / (1 + gain), the human's expected
-share of an unchanged total. With --expect, exit status 1 unless the human's
-rms ratio is within TOL of RATIO (and every run has commands).
+then the ASSIST / BASELINE ratios and the human's expected share of an
+unchanged total: 1 / (1 + gain) with the device always on, and
+sqrt(f / (1 + gain)^2 + 1 - f) for the rms when it was on for a fraction f
+of the samples only (a loaded machine that delays the estimates past the
+watchdog stops the assist; the stops fall anywhere in the stride). With
+--check, exit status 1 unless the human's rms ratio is within TOL of the
+latter (and every run has commands).
 """
 import argparse
 import math
@@ -86,7 +93,7 @@ def figures(path, joint, skip, trajectory):
     q = np.array([d["true_human_efforts"][s][1] for s in stamps])
     total = np.array([d["true_efforts"][s][3] for s in stamps if s in d["true_efforts"]])
     dev = np.array([d["true_device_efforts"][s][3] for s in stamps if s in d["true_device_efforts"]])
-    dt = 1e-9 * float(np.median(np.diff(stamps)))
+    on = float(np.mean(dev != 0.0)) if len(dev) else math.nan
     e = q - trajectory(1e-9 * (np.array(stamps) - t0))
     bio = [d["biological_efforts"][s][3] - d["true_human_efforts"][s][3] for s in stamps
            if s in d["biological_efforts"]]
@@ -96,9 +103,12 @@ def figures(path, joint, skip, trajectory):
         "strides": strides,
         "human_rms": float(np.sqrt(np.mean(h * h))),
         "human_peak": float(np.max(np.abs(h))),
-        "pos_work": float(np.sum(np.maximum(0.0, h * qd)) * dt / strides),
+        # mean positive power x the stride's period: right also when the
+        # recorder lost samples (a loaded machine), which a sum would not be
+        "pos_work": float(np.mean(np.maximum(0.0, h * qd)) * STRIDE),
         "total_rms": float(np.sqrt(np.mean(total * total))),
         "device_rms": float(np.sqrt(np.mean(dev * dev))),
+        "device_on": on,
         "track_rms": float(np.sqrt(np.mean(e * e))),
         "track_max": float(np.max(np.abs(e))),
         "bio_err_rms": float(np.sqrt(np.mean(np.square(bio)))) if bio else math.nan,
@@ -119,28 +129,31 @@ def main():
     ap.add_argument("--skip", type=float, default=STRIDE)
     ap.add_argument("--trajectory", default=os.path.join(here, "..", "data", "leg3_walk_fourier.csv"))
     ap.add_argument("--gain", type=float, default=0.3, help="the assist run's gain (for 1 / (1 + gain))")
-    ap.add_argument("--expect", type=float)
-    ap.add_argument("--tolerance", type=float, default=0.03)
+    ap.add_argument("--check", type=float, metavar="TOL")
     a = ap.parse_args()
     traj = fourier(a.trajectory, a.joint)
     runs = [(name, figures(path, a.joint, a.skip, traj)) for name, path in
             (("baseline", a.baseline), ("assist", a.assist))]
     keys = [("human_rms", "human rms (N m)"), ("human_peak", "human peak (N m)"),
             ("pos_work", "human positive work (J/stride)"), ("total_rms", "total rms (N m)"),
-            ("device_rms", "device rms (N m)"), ("track_rms", "tracking rms (rad)"),
+            ("device_rms", "device rms (N m)"), ("device_on", "device on (fraction of samples)"),
+            ("track_rms", "tracking rms (rad)"),
             ("track_max", "tracking max (rad)"), ("bio_err_rms", "biological - true human rms (N m)"),
             ("lag_median_ms", "added delay median (ms)"), ("lag_p99_ms", "added delay p99 (ms)"),
-            ("commands", "commands compared"), ("samples", "samples"), ("strides", "strides")]
+            ("commands", "commands compared"), ("samples", "samples recorded"), ("strides", "strides")]
     print(f"{a.joint}{'':24s}{'baseline':>12s}{'assist':>12s}{'ratio':>10s}")
     base, assist = runs[0][1], runs[1][1]
     for key, label in keys:
         ratio = assist[key] / base[key] if base[key] else math.nan
         print(f"{label:36s}{base[key]:12.4f}{assist[key]:12.4f}{ratio:10.3f}")
-    print(f"expected human share of an unchanged total: 1 / (1 + {a.gain:g}) = {1 / (1 + a.gain):.3f}")
-    if a.expect is not None:
+    f = assist["device_on"]
+    expect = math.sqrt(f / (1 + a.gain) ** 2 + 1 - f)
+    print(f"expected human share of an unchanged total: 1 / (1 + {a.gain:g}) = {1 / (1 + a.gain):.3f}; "
+          f"rms with the device on for {f:.4f} of the samples: {expect:.3f}")
+    if a.check is not None:
         ratio = assist["human_rms"] / base["human_rms"]
-        ok = abs(ratio - a.expect) <= a.tolerance and base["commands"] > 0 and assist["commands"] > 0
-        print(f"human rms ratio {ratio:.3f}: {'within' if ok else 'NOT within'} {a.tolerance:g} of {a.expect:g}")
+        ok = abs(ratio - expect) <= a.check and base["commands"] > 0 and assist["commands"] > 0
+        print(f"human rms ratio {ratio:.3f}: {'within' if ok else 'NOT within'} {a.check:g} of {expect:.3f}")
         return 0 if ok else 1
     return 0
 

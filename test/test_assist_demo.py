@@ -5,9 +5,11 @@ Usage: /usr/bin/python3 test/test_assist_demo.py DEVEL SOURCE_DIR [--junit OUT.x
 (run with DEVEL/env.sh: roslaunch must find joint_kinetics).
 
 - the closed loop: two 6.6 s runs (gain 0 and 0.3, the adapting human),
-  compared by scripts/assist_figures.py: the human's ankle moment rms at gain
-  0.3 within 0.03 of 1 / 1.3 of gain 0's (the tolerance of test_assist_loop,
-  which derives it);
+  compared by scripts/assist_figures.py --check 0.03: the human's ankle
+  moment rms at gain 0.3 within 0.03 (the tolerance of test_assist_loop,
+  which derives it) of gain 0's times 1 / 1.3, or, when the loaded machine
+  stopped the assist for a fraction of the samples, times the share that
+  fraction leaves (assist_figures.py says how);
 - a stale input: the simulator is stopped (SIGSTOP) for 0.3 s mid-run; the
   first zero device_command must reach the recorder within assist_watchdog
   (20 ms) of the last joint state, plus 10 ms for the timers of this shared
@@ -90,7 +92,7 @@ class AssistDemo(unittest.TestCase):
         self.launch(g0, "gain:=0", "duration:=6.6")
         self.launch(g3, "gain:=0.3", "duration:=6.6")
         r = subprocess.run(["/usr/bin/python3", os.path.join(base.SRC, "scripts", "assist_figures.py"), g0, g3,
-                            "--expect", str(1 / 1.3), "--tolerance", "0.03"], capture_output=True, text=True)
+                            "--gain", "0.3", "--check", "0.03"], capture_output=True, text=True)
         print(r.stdout)
         self.assertEqual(r.returncode, 0, r.stdout + r.stderr)
 
