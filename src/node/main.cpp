@@ -8,6 +8,8 @@
 #include <cstring>
 #include <exception>
 
+#include <ros/internal_timer_manager.h>
+#include <ros/timer_manager.h>
 #include <ros/ros.h>
 
 #include "kinetics_node.h"
@@ -37,12 +39,26 @@ void keep_heap() {
   }
 }
 
+// roscpp starts the thread of its internal timer manager (the retry timers
+// of publisher links) at the first publisher that drops its connection; the
+// new thread's stack is then faulted in mid-stream (traced with perf in the
+// soak: pthread_create from TransportPublisherLink::onConnectionDropped when
+// a driver restarted). Adding a timer starts that thread: start it now.
+void start_timer_thread() {
+  ros::InternalTimerManagerPtr timers = ros::getInternalTimerManager();
+  const int32_t handle = timers->add(
+      ros::WallDuration(3600.0), [](const ros::SteadyTimerEvent &) {},
+      ros::getGlobalCallbackQueue(), ros::VoidConstPtr(), true);
+  timers->remove(handle);
+}
+
 }  // namespace
 
 int main(int argc, char **argv) {
   keep_heap();  // before ros::init starts any thread
   ros::init(argc, argv, "joint_kinetics_node");
-  ros::NodeHandle nh, pnh("~");
+  ros::NodeHandle nh, pnh("~");  // starts roscpp's internals
+  start_timer_thread();
   try {
     jk::KineticsNode node(nh, pnh);
     ros::spin();
