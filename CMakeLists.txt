@@ -97,7 +97,8 @@ find_package(tf2 REQUIRED)
 find_package(tf2_msgs REQUIRED)
 find_package(yaml-cpp REQUIRED)
 add_library(jk_analyze_bag STATIC src/tools/bag_input.cpp src/tools/bag_check.cpp
-  src/tools/bag_output.cpp src/tools/bag_writer.cpp src/tools/node_params.cpp)
+  src/tools/bag_output.cpp src/tools/bag_writer.cpp src/tools/node_params.cpp
+  src/tools/moving_base.cpp)
 target_include_directories(jk_analyze_bag PUBLIC src/tools)
 target_include_directories(jk_analyze_bag SYSTEM PUBLIC
   ${CATKIN_DEVEL_PREFIX}/${CATKIN_GLOBAL_INCLUDE_DESTINATION} ${catkin_INCLUDE_DIRS}
@@ -206,6 +207,11 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze_bag.py
             $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR}
             --junit ${CMAKE_BINARY_DIR}/test_results/test_jk_analyze_bag.xml)
+  # moving bases: floating and planar root joints (src/tools/moving_base.h)
+  add_test(NAME test_jk_analyze_base
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test/test_jk_analyze_base.py
+            $<TARGET_FILE:jk_analyze> ${CMAKE_CURRENT_SOURCE_DIR}
+            --junit ${CMAKE_BINARY_DIR}/test_results/test_jk_analyze_base.xml)
   include(test/rostest/rostest.cmake)
   # gait reports, conventions, .sto, plot_gait.py and pool_cycles.py
   add_test(NAME test_gait

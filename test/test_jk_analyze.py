@@ -178,7 +178,7 @@ class ContractTest(AnalyzeTest):
         rc, stdout, _ = self.run_tool("--help")
         self.assertEqual(rc, 0)
         self.assertIn("Default 6 Hz", stdout)
-        self.assertIn("1-dof", stdout)
+        self.assertIn("floating or planar root joint", stdout)
         for option in ("--mimic-tolerance", "--repair-inertia"):
             self.assertIn(option, stdout)
 
@@ -979,15 +979,20 @@ class BadInputTest(AnalyzeTest):
         self.assertIn(bad, msg)
         self.assertIn("ghost", msg)
 
-    def test_multi_dof_joint_rejected(self):
+    def test_multi_dof_joint_inside_the_tree_rejected(self):
+        # a planar or floating root joint is a moving base
+        # (test_jk_analyze_base.py); anywhere else it is refused
+        inertial = ("<inertial><mass value='1'/>"
+                    "<inertia ixx='1' iyy='1' izz='1' ixy='0' ixz='0' iyz='0'/></inertial>")
         planar = self.path("planar.urdf")
         with open(planar, "w") as f:
-            f.write("<robot name='p'><link name='a'/><link name='b'><inertial><mass value='1'/>"
-                    "<inertia ixx='1' iyy='1' izz='1' ixy='0' ixz='0' iyz='0'/></inertial></link>"
-                    "<joint name='slide' type='planar'><parent link='a'/><child link='b'/>"
-                    "<axis xyz='0 0 1'/></joint></robot>")
+            f.write("<robot name='p'><link name='a'/><link name='b'>" + inertial + "</link>"
+                    "<link name='c'>" + inertial + "</link>"
+                    "<joint name='hinge' type='continuous'><parent link='a'/><child link='b'/>"
+                    "</joint><joint name='slide' type='planar'><parent link='b'/>"
+                    "<child link='c'/><axis xyz='0 0 1'/></joint></robot>")
         self.model = planar
-        self.expect_error(self.args(), 1, words=["slide", "1-dof"])
+        self.expect_error(self.args(), 1, words=["slide", "planar inside the tree"])
 
     def test_ten_megabyte_line(self):
         # a cell and a column name of 10 MB: the one error line stays short,

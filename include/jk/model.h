@@ -71,6 +71,20 @@ int jk_joint_nv(jk_joint_type t);
  * (floating joints, the URDF adapter, the tests). |q| > 0 and finite. */
 void jk_quat_to_rot(double R[9], const double quat[4]);
 
+/* Floating joint: its velocity coordinates [omega; v] (the child's spatial
+ * velocity in child coordinates, rad/s and m/s) from the time derivatives
+ * dq (7) of its position coordinates q = [p; u] (7: m, and u a unit
+ * quaternion x y z w):
+ *   omega = 2 vec(conj(u) du),  v = R(u)^T dp.
+ * With ddq (7, the second derivatives; may be NULL) also their derivative
+ * a (6, the floating joint's qdd):
+ *   d omega/dt = 2 vec(conj(u) ddu)  (conj(du) du is real),
+ *   dv/dt = R^T ddp - omega x v      (d/dt R^T = -[omega] R^T).
+ * Exact for exact derivatives of a unit u; u is not renormalised here. v, a
+ * must not overlap the inputs; a is untouched when ddq is NULL. */
+void jk_floating_rates(const double q[7], const double dq[7], const double *ddq, double v[6],
+                       double *a);
+
 /* One URDF link and the joint that attaches it to its parent. */
 typedef struct jk_link_def {
   const char *name;         /* link name, unique, copied */

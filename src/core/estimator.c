@@ -486,19 +486,6 @@ static void start_chains(jk_estimator *e, const double *q, const double *qd, int
   e->prev_has_qd = has_qd;
 }
 
-/* The root's body-frame velocity [omega; v] (qd[0..5]) from the rates of its
- * pose coordinates: omega = 2 vec(conj(u) du/dt), v = R^T dp/dt. */
-static void base_velocity(jk_estimator *e) {
-  const double *u = &e->q[3], *du = &e->rate[3], *dp = &e->rate[0];
-  double c[3], t[3];
-  jk3_cross(c, u, du);
-  for (int k = 0; k < 3; k++) e->qd[k] = 2.0 * (u[3] * du[k] - du[3] * u[k] - c[k]);
-  /* R^T dp = dp - 2 w (u x dp) + 2 u x (u x dp), u the vector part, w the scalar */
-  jk3_cross(c, u, dp);
-  jk3_cross(t, u, c);
-  for (int k = 0; k < 3; k++) e->qd[3 + k] = dp[k] - 2.0 * u[3] * c[k] + 2.0 * t[k];
-}
-
 static void step_chains(jk_estimator *e, double dt, const double *q, const double *qd, int has_qd) {
   for (int c = 0; c < e->nq; c++)
     e->q[c] = e->filter_on ? jk_butter_step(&e->bw, &e->fq[c], q[c]) : q[c];
@@ -519,7 +506,8 @@ static void step_chains(jk_estimator *e, double dt, const double *q, const doubl
     }
     e->qd[iv] = v;
   }
-  if (e->floating) base_velocity(e);
+  /* the root's body-frame velocity from the rates of its pose coordinates */
+  if (e->floating) jk_floating_rates(e->q, e->rate, NULL, e->qd, NULL);
   for (int i = 0; i < e->nv; i++) e->qdd[i] = jk_causal_vdiff_step(&e->dv[i], dt, e->qd[i]);
   e->prev_has_qd = has_qd;
   /* mimic joints: their chains see inputs that follow the masters', so their

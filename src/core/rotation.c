@@ -32,6 +32,34 @@ void jk_quat_to_rot(double R[9], const double q[4]) {
   R[8] = 1 - s * (x * x + y * y);
 }
 
+/* R^T x = x - 2 w (u x x) + 2 u x (u x x), u the vector part, w the scalar */
+static void quat_rotT(double res[3], const double u[4], const double x[3]) {
+  double c[3], t[3];
+  jk3_cross(c, u, x);
+  jk3_cross(t, u, c);
+  for (int k = 0; k < 3; k++) res[k] = x[k] - 2.0 * u[3] * c[k] + 2.0 * t[k];
+}
+
+/* 2 vec(conj(u) x) for quaternions u, x (x y z w) */
+static void quat_rate(double res[3], const double u[4], const double x[4]) {
+  double c[3];
+  jk3_cross(c, u, x);
+  for (int k = 0; k < 3; k++) res[k] = 2.0 * (u[3] * x[k] - x[3] * u[k] - c[k]);
+}
+
+void jk_floating_rates(const double q[7], const double dq[7], const double *ddq, double v[6],
+                       double *a) {
+  const double *u = q + 3;
+  quat_rate(v, u, dq + 3);
+  quat_rotT(v + 3, u, dq);
+  if (!ddq) return;
+  double wv[3];
+  quat_rate(a, u, ddq + 3);
+  quat_rotT(a + 3, u, ddq);
+  jk3_cross(wv, v, v + 3);
+  for (int k = 0; k < 3; k++) a[3 + k] -= wv[k];
+}
+
 /* eigenvalues of a symmetric 3x3 (cyclic Jacobi; setup-time only) */
 void jk_sym_eig(double ev[3], const double I[6]) {
   double A[9];

@@ -24,6 +24,7 @@
 #include "jk/dynamics.h"
 #include "jk/filter.h"
 #include "joint_kinetics/urdf_model.h"
+#include "moving_base.h"
 #include "node_params.h"
 
 namespace {
@@ -57,12 +58,13 @@ const char kHelp[] =
     "\n"
     "Inverse dynamics of a recorded trial: joint efforts and powers per sample.\n"
     "\n"
-    "MODEL.urdf   the model; its root link is fixed to the world (world frame =\n"
-    "             root link frame). Only 1-dof joints (revolute, continuous,\n"
-    "             prismatic) are supported for now: planar and floating joints are\n"
-    "             rejected. Fixed joints are welded (no column). A joint with\n"
-    "             <mimic> (a follower) moves with its master: q = multiplier *\n"
-    "             q_master + offset, qd and qdd multiplier times the master's.\n"
+    "MODEL.urdf   the model: its root link is fixed to the world (world frame =\n"
+    "             root link frame), or moved by a floating or planar root joint\n"
+    "             (a moving base: the joint from the root link to the moving tree).\n"
+    "             Other joints: revolute, continuous, prismatic; fixed joints are\n"
+    "             welded (no column). A joint with <mimic> (a follower) moves with\n"
+    "             its master: q = multiplier * q_master + offset, qd and qdd\n"
+    "             multiplier times the master's.\n"
     "STATES.csv   header row, then one row per sample, columns in any order:\n"
     "             time (s, strictly increasing); q:<joint> for every moving joint\n"
     "             (rad or m; optional for a follower, see below); optional\n"
@@ -73,6 +75,14 @@ const char kHelp[] =
     "             checked against the values computed from the master's columns as\n"
     "             read (a follower's qd: or qdd: needs the master's), and the\n"
     "             computed values are used.\n"
+    "             A floating root joint J has q:J:x q:J:y q:J:z (m) q:J:qx q:J:qy\n"
+    "             q:J:qz q:J:qw (unit quaternion, norm within 1e-3; either sign),\n"
+    "             and optional qd:J:<c> and qdd:J:<c>, c in wx wy wz vx vy vz (the\n"
+    "             child's body-frame [omega; v], all six or none); a planar one\n"
+    "             q:J:x q:J:y q:J:theta, qd:, qdd: alike. Missing ones come from the\n"
+    "             pose's derivatives (omega = 2 vec(conj(u) du/dt), v = R^T dp/dt).\n"
+    "             Quaternions are normalised and made sign-continuous, angles (theta,\n"
+    "             revolute q) unwrapped, before filtering.\n"
     "WRENCHES.csv optional; time (s, its own sampling), then per loaded link\n"
     "             fx:<link> fy:<link> fz:<link> (N, required), px: py: pz: (point of\n"
     "             application, m; default the link frame origin at that sample) and\n"
@@ -136,7 +146,11 @@ const char kHelp[] =
     "\n"
     "Output CSV: time, tau:<joint> (N m or N; the effort the parent applies to the\n"
     "child about/along the URDF axis), power:<joint> (W, tau*qd, positive =\n"
-    "generation), then the q:, qd:, qdd: used; 17 significant digits. Every\n"
+    "generation), then the q:, qd:, qdd: used; 17 significant digits. A root\n"
+    "joint J comes first, with its components (tau:J:wx ... tau:J:vz): its tau is\n"
+    "the residual wrench, what the world would have to apply to the root link\n"
+    "(root axes, about its origin) to make the motion and the wrenches\n"
+    "consistent; ~0 on a consistent trial. Every\n"
     "moving joint has columns, followers too (their q, qd, qdd computed from the\n"
     "master). A master's tau is the generalized force of its coordinate: its own\n"
     "effort plus multiplier * each follower's (virtual work); a follower's tau is\n"
@@ -354,25 +368,28 @@ struct Joint {
   double mult = 1, offset = 0;
 };
 
-std::vector<Joint> moving_joints(const jk_model &m, const std::string &urdf) {
+std::vector<Joint> moving_joints(const jk_model &m, const std::string &urdf,
+                                 const jk::base::Root &root) {
   std::vector<Joint> joints;
-  for (int b = 1; b < m.nbody; b++) {
+  const int first = root.body + 1;  // the first body of a 1-dof joint
+  for (int b = first; b < m.nbody; b++) {
     if (m.body_nv[b] != 1)
       throw std::runtime_error(urdf + ": joint '" + m.body_jntname[b] + "' has " +
                                std::to_string(m.body_nv[b]) +
-                               " coordinates: jk_analyze supports only 1-dof joints "
-                               "(revolute, continuous, prismatic) for now");
+                               " coordinates: jk_analyze supports 1-dof joints (revolute, "
+                               "continuous, prismatic) and a floating or planar root joint");
     joints.push_back({m.body_jntname[b], m.body_qadr[b], m.body_dofadr[b]});
   }
-  // every body > 0 is a moving joint, so joint j is body j + 1
+  // every body from `first` on is a moving joint, so joint j is body j + first
   for (std::size_t j = 0; j < joints.size(); j++) {
-    const int b = static_cast<int>(j) + 1;
+    const int b = static_cast<int>(j) + first;
     if (m.body_mimic[b] < 0) continue;
-    joints[j].master = m.body_mimic[b] - 1;
+    joints[j].master = m.body_mimic[b] - first;
     joints[j].mult = m.body_mimic_mult[b];
     joints[j].offset = m.body_mimic_offset[b];
   }
-  if (joints.empty()) throw std::runtime_error(urdf + ": the model has no moving joints");
+  if (joints.empty() && !root.body)
+    throw std::runtime_error(urdf + ": the model has no moving joints");
   return joints;
 }
 
@@ -482,27 +499,43 @@ double residual_cutoff(const jk::csv::Table &states,
 struct Kinematics {
   std::vector<double> time;
   std::vector<std::vector<double>> q, qd, qdd;  // [joint][sample]
+  // a floating or planar root joint: [coordinate][sample], nq / nv of it
+  std::vector<std::vector<double>> root_q, root_qd, root_qdd;
 };
 
 // t: STATES.csv as read, or the bag reader's equivalent.
 Kinematics read_states(const jk::csv::Table &t, const Options &o, const jk_model &m,
-                       const std::vector<Joint> &joints) {
+                       const std::vector<Joint> &joints, const jk::base::Root &root) {
   const int tc = time_column(t);
   // column of each (order, joint), -1 if absent; order 0 q, 1 qd, 2 qdd
   const std::vector<std::string> prefixes{"q", "qd", "qdd"};
   std::vector<std::array<int, 3>> col(joints.size(), {{-1, -1, -1}});
+  // the root joint's: (order, coordinate)
+  std::array<std::vector<int>, 3> root_col{std::vector<int>(root.nq(), -1),
+                                           std::vector<int>(root.nv(), -1),
+                                           std::vector<int>(root.nv(), -1)};
   for (std::size_t c = 0; c < t.names.size(); c++) {
     if (static_cast<int>(c) == tc) continue;
     std::string prefix, joint;
     if (!split_name(t.names[c], prefixes, &prefix, &joint))
       t.fail_header(c, "unknown column (expected time, q:<joint>, qd:<joint> or qdd:<joint>)");
+    const std::size_t order = std::find(prefixes.begin(), prefixes.end(), prefix) - prefixes.begin();
+    int coordinate;
+    try {
+      coordinate = jk::base::coordinate(root, joint, order > 0);
+    } catch (const std::invalid_argument &e) {
+      t.fail_header(c, e.what());
+    }
+    if (coordinate >= 0) {
+      root_col[order][coordinate] = static_cast<int>(c);
+      continue;
+    }
     int dof;
     try {
       dof = jk::joint_dof(m, joint);
     } catch (const jk::UrdfError &e) {
       t.fail_header(c, std::string(e.what()) + " in " + o.urdf);
     }
-    const std::size_t order = std::find(prefixes.begin(), prefixes.end(), prefix) - prefixes.begin();
     for (std::size_t j = 0; j < joints.size(); j++)
       if (joints[j].dof == dof) col[j][order] = static_cast<int>(c);
   }
@@ -515,9 +548,24 @@ Kinematics read_states(const jk::csv::Table &t, const Options &o, const jk_model
                         "needs one)");
     differentiate = differentiate || col[j][1] < 0 || col[j][2] < 0;
   }
+  // the root joint: every position coordinate; qd, qdd all or none
+  const char *const order_name[3] = {"q", "qd", "qdd"};
+  std::array<bool, 3> root_given{};
+  for (int order = 0; order < 3 && root.body; order++) {
+    const std::vector<int> &rc = root_col[order];
+    root_given[order] = *std::max_element(rc.begin(), rc.end()) >= 0;
+    if (order > 0 && !root_given[order]) continue;
+    const std::vector<std::string> &suffix = order ? root.v_suffix : root.q_suffix;
+    for (std::size_t c = 0; c < rc.size(); c++)
+      if (rc[c] < 0)
+        t.fail_header_row("missing column \"" + std::string(order_name[order]) + ":" +
+                          root.joint + ":" + suffix[c] + "\" (the root joint '" + root.joint +
+                          "' needs " + (order ? "all or none of its " : "all of its ") +
+                          order_name[order] + " components)");
+  }
+  differentiate = differentiate || (root.body && !(root_given[1] && root_given[2]));
   // a follower's derivative is checked against its master's as given; a
   // differentiated (and filtered) one carries errors no tolerance can bound
-  const char *const order_name[3] = {"q", "qd", "qdd"};
   for (std::size_t j = 0; j < joints.size(); j++) {
     const Joint &f = joints[j];
     for (int order = 1; order < 3 && f.master >= 0; order++)
@@ -569,8 +617,22 @@ Kinematics read_states(const jk::csv::Table &t, const Options &o, const jk_model
     if (joints[j].master < 0) {
       independent.push_back(j);
       qi.push_back(t.columns[col[j][0]]);
+      // no branch cut inside a filter: a joint reported in (-pi, pi] moves on
+      if (m.body_jnttype[m.dof_body[joints[j].dof]] == JK_JOINT_REVOLUTE)
+        jk::base::unwrap(&qi.back());
     }
+  // the root's pose coordinates, made continuous, filtered with the joints
+  if (root.body) {
+    for (int c : root_col[0]) k.root_q.push_back(t.columns[c]);
+    jk::base::make_continuous(t, root, root_col[0], &k.root_q);
+    qi.insert(qi.end(), k.root_q.begin(), k.root_q.end());
+  }
   if (o.filter && n >= 2) filter_columns(t, step, o.cutoff_hz, o.filter_order, &qi);
+  if (root.body) {
+    k.root_q.assign(qi.end() - root.nq(), qi.end());
+    qi.resize(qi.size() - root.nq());
+    jk::base::renormalise(root, &k.root_q);
+  }
   k.q.assign(joints.size(), std::vector<double>(n, 0.0));
   k.qd = k.q;
   k.qdd = k.q;
@@ -578,19 +640,37 @@ Kinematics read_states(const jk::csv::Table &t, const Options &o, const jk_model
   // differentiate against time since the start (see jk_diff on precision)
   std::vector<double> t0(k.time);
   for (double &x : t0) x -= k.time[0];
-  // a given column as it is, else the derivative of the position used
   using Diff = int (*)(const double *, const double *, int, double *);
-  const auto derivative = [&](std::size_t j, int column, Diff diff) {
-    if (column >= 0) return t.columns[column];
+  const auto differentiated = [&](const std::vector<double> &x, Diff diff,
+                                  const std::string &name) {
     std::vector<double> dx(n);
-    const int rc = diff(t0.data(), k.q[j].data(), static_cast<int>(n), dx.data());
-    if (rc != JK_OK)
-      t.fail_table("differentiating q:" + joints[j].name + " failed: " + jk_strerror(rc));
+    const int rc = diff(t0.data(), x.data(), static_cast<int>(n), dx.data());
+    if (rc != JK_OK) t.fail_table("differentiating q:" + name + " failed: " + jk_strerror(rc));
     return dx;
+  };
+  // a given column as it is, else the derivative of the position used
+  const auto derivative = [&](std::size_t j, int column, Diff diff) {
+    return column >= 0 ? t.columns[column] : differentiated(k.q[j], diff, joints[j].name);
   };
   for (std::size_t j : independent) {
     k.qd[j] = derivative(j, col[j][1], jk_diff);
     k.qdd[j] = derivative(j, col[j][2], jk_diff2);
+  }
+  // the root: given velocities as they are, else from the pose's derivatives
+  for (int order = 1; order < 3 && root.body; order++) {
+    std::vector<std::vector<double>> &x = order == 1 ? k.root_qd : k.root_qdd;
+    for (int c : root_col[order])
+      if (c >= 0) x.push_back(t.columns[c]);
+  }
+  if (root.body && !(root_given[1] && root_given[2])) {
+    std::vector<std::vector<double>> dq, ddq;
+    for (int c = 0; c < root.nq(); c++) {
+      const std::string name = root.joint + ":" + root.q_suffix[c];
+      dq.push_back(differentiated(k.root_q[c], jk_diff, name));
+      ddq.push_back(differentiated(k.root_q[c], jk_diff2, name));
+    }
+    jk::base::rates(root, k.root_q, dq, ddq, root_given[1] ? nullptr : &k.root_qd,
+                    root_given[2] ? nullptr : &k.root_qdd);
   }
   // followers exactly consistent with the values used for their masters,
   // by the core's own mapping
@@ -738,7 +818,8 @@ std::vector<LinkLoad> read_wrenches(const jk::csv::Table &t, const jk::csv::Tabl
 // writer, also the node's messages of every sample (the effort split and
 // the joint reactions besides).
 jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joints,
-                                const Kinematics &k, const std::vector<LinkLoad> &loads,
+                                const jk::base::Root &root, const Kinematics &k,
+                                const std::vector<LinkLoad> &loads,
                                 const jk::csv::Table &states, jk::bag::KineticsBagWriter *bag) {
   std::unique_ptr<jk_data, void (*)(jk_data *)> d(jk_data_create(&m), jk_data_destroy);
   if (!d) throw std::runtime_error("out of memory creating the model data");
@@ -751,13 +832,26 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
                             bag ? gravity.data() : nullptr, bag ? external.data() : nullptr};
   jk::csv::Table out;
   out.names.push_back("time");
-  for (const char *prefix : {"tau:", "power:", "q:", "qd:", "qdd:"})
+  // per prefix the root's coordinates (its q or v suffixes), then the joints
+  const std::size_t nr = root.q_suffix.size(), nrv = root.v_suffix.size();
+  std::vector<std::size_t> first;  // the prefix's first column
+  for (const char *prefix : {"tau:", "power:", "q:", "qd:", "qdd:"}) {
+    first.push_back(out.names.size());
+    for (const std::string &c : std::string(prefix) == "q:" ? root.q_suffix : root.v_suffix)
+      out.names.push_back(prefix + root.joint + ":" + c);
     for (const Joint &j : joints) out.names.push_back(prefix + j.name);
+  }
   out.columns.resize(out.names.size());
   for (std::vector<double> &c : out.columns) c.resize(n);
   out.columns[0] = k.time;
   for (std::size_t r = 0; r < n; r++) {
     const auto fail = [&](const std::string &why) { states.fail_row(r, why); };
+    // the root joint's coordinates come first in the model's vectors
+    for (std::size_t c = 0; c < nr; c++) q[c] = k.root_q[c][r];
+    for (std::size_t c = 0; c < nrv; c++) {
+      qd[c] = k.root_qd[c][r];
+      qdd[c] = k.root_qdd[c][r];
+    }
     for (std::size_t j = 0; j < nj; j++) {
       q[joints[j].qadr] = k.q[j][r];
       qd[joints[j].dof] = k.qd[j][r];
@@ -798,10 +892,18 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
     if (bag)
       bag->write(r, m, *d, {q.data(), qd.data(), qdd.data(), tau.data(), split[0], split[1],
                             split[2], split[3], power.data()});
+    // the root's columns: its nq positions under q:, its nv velocities elsewhere
+    for (std::size_t c = 0; c < nr; c++) out.columns[first[2] + c][r] = q[c];
+    for (std::size_t c = 0; c < nrv; c++) {
+      out.columns[first[0] + c][r] = tau[c];
+      out.columns[first[1] + c][r] = power[c];
+      out.columns[first[3] + c][r] = qd[c];
+      out.columns[first[4] + c][r] = qdd[c];
+    }
     for (std::size_t j = 0; j < nj; j++) {
       const int dof = joints[j].dof;
       const double row[5] = {tau[dof], power[dof], k.q[j][r], k.qd[j][r], k.qdd[j][r]};
-      for (int g = 0; g < 5; g++) out.columns[1 + g * nj + j][r] = row[g];
+      for (int g = 0; g < 5; g++) out.columns[first[g] + (g == 2 ? nr : nrv) + j][r] = row[g];
     }
   }
   return out;
@@ -873,7 +975,13 @@ void run(Options o) {
     const int rc = jk_model_set_gravity(m.get(), o.gravity);
     if (rc != JK_OK) throw std::runtime_error(std::string("--gravity: ") + jk_strerror(rc));
   }
-  const std::vector<Joint> joints = moving_joints(*m, o.urdf);
+  const jk::base::Root root = jk::base::find_root(*m, o.urdf);
+  const std::vector<Joint> joints = moving_joints(*m, o.urdf, root);
+  if (root.body && !o.bag.empty())
+    throw std::runtime_error(o.urdf + ": joint '" + root.joint + "' is a " +
+                             (root.type == JK_JOINT_FLOATING ? "floating" : "planar") +
+                             " root joint: a JointState carries no multi-dof joint, so --bag "
+                             "takes a fixed-root model");
   // the inputs: STATES.csv and WRENCHES.csv, or the same tables from a bag
   jk::csv::Table states;
   std::vector<jk::csv::Table> wrenches;  // per file or topic
@@ -889,13 +997,13 @@ void run(Options o) {
       bag.reset(new jk::bag::KineticsBagWriter(o.out_bag, *m, std::move(trial.stamps)));
   }
   if (o.filter && o.auto_cutoff) o.cutoff_hz = residual_cutoff(states, wrenches, o.filter_order);
-  const Kinematics k = read_states(states, o, *m, joints);
+  const Kinematics k = read_states(states, o, *m, joints, root);
   std::vector<LinkLoad> loads;
   for (const jk::csv::Table &w : wrenches) {
     const std::vector<LinkLoad> more = read_wrenches(w, states, o, *m, k);
     loads.insert(loads.end(), more.begin(), more.end());
   }
-  const jk::csv::Table out = inverse_dynamics(*m, joints, k, loads, states, bag.get());
+  const jk::csv::Table out = inverse_dynamics(*m, joints, root, k, loads, states, bag.get());
   jk::gait::check_gravity(*m, out, warn);
   // the raw wrenches: --gait detects events on the unfiltered signal
   jk::gait::write_reports(*m, out, wrenches, o.gait);
