@@ -549,7 +549,7 @@ class ParamsTest(BagTest):
         where = re.compile(r"^jk_analyze: (?P<file>[^:]+):(?P<line>\d+):(?P<col>\d+): (?P<msg>.+)$")
         for text, line, words in [
                 ("gravity: [0, 1]\n", 1, ["gravity: must be [gx, gy, gz]"]),
-                ("cutoff_hz: 6\nworld_frame: map\n", 2, ["moving base is not supported"]),
+                ("cutoff_hz: 6\nworld_frame: [map]\n", 2, ["world_frame"]),
                 ("cutoff_hz: fast\n", 1, ["cutoff_hz: must be a finite number"]),
                 ("filter_order: 2.5\n", 1, ["filter_order"]),
                 ("external_wrenches: [{topic: a}]\n", 1, ["external_wrenches[0]"]),

@@ -450,5 +450,128 @@ class BadBaseTest(BaseTest):
                           words=["joint 'swing' is floating inside the tree"])
 
 
+class BagBaseTest(BaseTest):
+    """--bag with world_frame: the root link's pose from the bag's /tf at each
+    joint state's stamp (the node's moving base), against the CSV path on the
+    same data (the floating root's columns written out), to 1e-9."""
+
+    RATE = 200
+
+    def setUp(self):
+        super().setUp()
+        import test_jk_analyze_bag as bags  # rosbag, rospy: only these tests need them
+        self.bags = bags
+        self.urdf_path = self.write("limb.urdf", LIMB["fixed_y"])
+        self.t, self.p, self.u = simulate_free_body(self.RATE)
+        self.q = swing(self.t)[0]
+        # the plate: turned about z and shifted, on /tf_static
+        self.plate_q = np.array([0.0, 0.0, math.sin(0.3), math.cos(0.3)])
+        self.plate_p = np.array([0.5, -0.2, 0.0])
+
+    def wrenches(self, k):
+        """The two loads at sample k: on the arm in the plate frame, on the
+        pelvis in its own frame (each a force and a moment about the frame's
+        origin)."""
+        t = self.t[k]
+        arm = (np.array([5 * math.sin(t), 2.0, 30 + 3 * math.cos(2 * t)]),
+               np.array([0.1 * t, -0.2, 0.05 * math.sin(t)]))
+        pelvis = (np.array([-4.0, 3 * math.cos(t), 60.0]), np.array([0.3, 0.1 * math.sin(3 * t), -0.2]))
+        return arm, pelvis
+
+    def write_bag(self, flip=True, tf_rows=None):
+        b = self.bags
+        msgs = [("/tf_static", b.TFMessage([b.transform(b.T0, "world", "plate",
+                                                         tuple(self.plate_q), tuple(self.plate_p))]))]
+        n = len(self.t) if tf_rows is None else tf_rows
+        for k, t in enumerate(self.t):
+            st = b.stamp(t)
+            # tf's quaternions of either sign (q and -q are one rotation)
+            u = -self.u[k] if flip and k % 2 else self.u[k]
+            if k < n:
+                msgs.append(("/tf", b.TFMessage([b.transform(st, "world", "pelvis", tuple(u),
+                                                             tuple(self.p[k]))])))
+            (fa, na), (fp, np_) = self.wrenches(k)
+            msgs.append(("/plate/wrench", b.wrench_msg(st, "plate", fa, na)))
+            msgs.append(("/pelvis/wrench", b.wrench_msg(st, "pelvis", fp, np_)))
+            msgs.append(("/joint_states", b.joint_state(st, ["swing"], [self.q[k]])))
+        path = self.path("moving.bag")
+        b.write_bag(path, msgs)
+        return path
+
+    def write_csv(self):
+        states = self.path("moving_states.csv")
+        common.write_csv(states, [("time", self.t)] + floating_columns("pelvis_root", self.p, self.u) +
+                         [("q:swing", self.q)])
+        Rp = quat_rot(self.plate_q)
+        cols = {}
+        for k in range(len(self.t)):
+            Rb = quat_rot(self.u[k])
+            (fa, na), (fp, np_) = self.wrenches(k)
+            # world force, moment about the world origin (px = py = pz = 0)
+            for link, R, o, f, n in (("arm", Rp, self.plate_p, fa, na),
+                                     ("pelvis", Rb, self.p[k], fp, np_)):
+                fw = R @ f
+                mw = R @ n + np.cross(o, fw)
+                for c, v in zip(["fx", "fy", "fz", "px", "py", "pz", "mx", "my", "mz"],
+                                [*fw, 0, 0, 0, *mw]):
+                    cols.setdefault("%s:%s" % (c, link), []).append(v)
+        wrenches = self.path("moving_wrenches.csv")
+        common.write_csv(wrenches, [("time", self.t)] + [(n, np.array(v)) for n, v in cols.items()])
+        return states, wrenches
+
+    def bag_args(self, bag):
+        return ["--urdf", self.urdf_path, "--bag", bag, "--wrench", "/plate/wrench=arm",
+                "--wrench", "/pelvis/wrench=pelvis"]
+
+    def test_bag_matches_csv(self):
+        bag = self.write_bag()
+        states, wrenches = self.write_csv()
+        ref = self.analyze("--urdf", self.urdf_path, "--world-frame", "world", "--states", states,
+                           "--wrenches", wrenches)
+        got = self.analyze(*self.bag_args(bag), "--world-frame", "world")
+        self.assertEqual(got[0], ref[0])
+        self.assertIn("tau:pelvis_root:vz", ref[0])
+        for name in ref[0]:
+            np.testing.assert_allclose(got[1][name], ref[1][name], rtol=0, atol=1e-9, err_msg=name)
+        # world_frame from the node's yaml: the same
+        params = self.write("node.yaml", "world_frame: world\n")
+        again = self.analyze(*self.bag_args(bag), "--params", params)
+        for name in ref[0]:
+            np.testing.assert_array_equal(again[1][name], got[1][name], name)
+
+    def test_out_bag_base_residual(self):
+        import rosbag
+        bag = self.write_bag()
+        out_bag = self.path("kinetics.bag")
+        _, out = self.analyze(*self.bag_args(bag), "--world-frame", "world", "--out-bag", out_bag)
+        with rosbag.Bag(out_bag) as b:
+            res = [m for _, m, _ in b.read_messages(topics=["/base_residual"])]
+            efforts = [m for _, m, _ in b.read_messages(topics=["/joint_efforts"])]
+        self.assertEqual(len(res), len(self.t))
+        self.assertEqual(res[0].header.frame_id, "pelvis")
+        self.assertEqual(efforts[0].name, ["swing"])
+        got = np.array([[m.wrench.torque.x, m.wrench.torque.y, m.wrench.torque.z,
+                         m.wrench.force.x, m.wrench.force.y, m.wrench.force.z] for m in res])
+        for k, c in enumerate(FLOATING_V):
+            np.testing.assert_array_equal(got[:, k], out["tau:pelvis_root:" + c], c)
+        np.testing.assert_array_equal([m.effort[0] for m in efforts], out["tau:swing"])
+
+    def test_no_pose_at_a_stamp(self):
+        bag = self.write_bag(tf_rows=100)
+        b = self.bags
+        # tf interpolates, never extrapolates: the first stamp after the last
+        # transform has no pose
+        msg = b.BagTest.expect_bag_error(self, self.bag_args(bag) + ["--world-frame", "world"],
+                                         b.AT_STAMP, topic="/joint_states", st=b.stamp(self.t[100]),
+                                         words=["no base pose", "root link 'pelvis'",
+                                                "world_frame 'world'"])
+        self.assertIn("extrapolation", msg.lower())
+
+    def test_own_floating_root_in_a_bag(self):
+        urdf = self.write("free.urdf", FREE)
+        self.expect_error(["--urdf", urdf, "--bag", self.write_bag()], 1,
+                          words=["joint 'base' is a floating root joint", "world_frame"])
+
+
 if __name__ == "__main__":
     sys.exit(common.main(__name__))

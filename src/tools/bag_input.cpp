@@ -210,9 +210,11 @@ struct JointColumn {
   bool follower;
 };
 
+// (a moving base's floating root has no column: its pose comes from tf)
 std::vector<JointColumn> model_joints(const jk_model &m) {
   std::vector<JointColumn> j;
-  for (int b = 1; b < m.nbody; b++) j.push_back({m.body_jntname[b], b, m.body_mimic[b] >= 0});
+  for (int b = 1; b < m.nbody; b++)
+    if (m.body_nv[b] == 1) j.push_back({m.body_jntname[b], b, m.body_mimic[b] >= 0});
   return j;
 }
 
@@ -223,6 +225,9 @@ struct States {
   std::vector<int> used;                         // joints with a column, index into joints
   std::vector<std::vector<double>> q, qd;        // [used joint][row]
   bool have_qd = false;
+  // a moving base: the root's pose x y z qx qy qz qw at each stamp, from tf
+  // (quaternions sign-continuous, so that rows interpolate); empty if fixed
+  std::vector<std::vector<double>> base;  // [7][row]
 };
 
 States read_states(Reader &r, const std::vector<JointColumn> &joints,
@@ -350,16 +355,10 @@ class BagTf {
     static_only_ = dynamic.empty();
   }
 
-  // Pose of frame in target at t: R (row-major, frame axes in target), p; or
-  // false with tf2's reason.
-  bool pose(const std::string &target, const std::string &frame, const ros::Time &t, double R[9],
-            double p[3], std::string *why) {
-    // static transforms alone: the same pose at every stamp, looked up once
-    if (static_only_ && frame == cached_frame_) {
-      std::copy(cached_, cached_ + 9, R);
-      std::copy(cached_ + 9, cached_ + 12, p);
-      return true;
-    }
+  // Pose of frame in target at t: p and the quaternion x y z w as tf2 has
+  // it; or false with tf2's reason (a non-finite transform too).
+  bool pose_quat(const std::string &target, const std::string &frame, const ros::Time &t,
+                 double p[3], double quat[4], std::string *why) {
     geometry_msgs::TransformStamped T;
     try {
       T = buffer_->lookupTransform(target, frame, t);
@@ -368,17 +367,31 @@ class BagTf {
       return false;
     }
     const auto &q = T.transform.rotation;
-    const tf2::Matrix3x3 M(tf2::Quaternion(q.x, q.y, q.z, q.w));
+    const auto &x = T.transform.translation;
+    const double v[7] = {x.x, x.y, x.z, q.x, q.y, q.z, q.w};
+    for (double c : v)
+      if (!std::isfinite(c)) return *why = "the transform is not finite", false;
+    std::copy(v, v + 3, p);
+    std::copy(v + 3, v + 7, quat);
+    return true;
+  }
+
+  // The same as R (row-major, frame axes in target) and p.
+  bool pose(const std::string &target, const std::string &frame, const ros::Time &t, double R[9],
+            double p[3], std::string *why) {
+    // static transforms alone: the same pose at every stamp, looked up once
+    if (static_only_ && frame == cached_frame_ && target == cached_target_) {
+      std::copy(cached_, cached_ + 9, R);
+      std::copy(cached_ + 9, cached_ + 12, p);
+      return true;
+    }
+    double quat[4];
+    if (!pose_quat(target, frame, t, p, quat, why)) return false;
+    const tf2::Matrix3x3 M(tf2::Quaternion(quat[0], quat[1], quat[2], quat[3]));
     for (int i = 0; i < 3; i++)
       for (int j = 0; j < 3; j++) R[3 * i + j] = M[i][j];
-    p[0] = T.transform.translation.x;
-    p[1] = T.transform.translation.y;
-    p[2] = T.transform.translation.z;
-    for (int i = 0; i < 9; i++)
-      if (!std::isfinite(R[i])) return *why = "the transform is not finite", false;
-    for (int i = 0; i < 3; i++)
-      if (!std::isfinite(p[i])) return *why = "the transform is not finite", false;
     cached_frame_ = frame;
+    cached_target_ = target;
     std::copy(R, R + 9, cached_);
     std::copy(p, p + 3, cached_ + 9);
     return true;
@@ -387,7 +400,7 @@ class BagTf {
  private:
   std::unique_ptr<tf2::BufferCore> buffer_;
   bool static_only_ = false;
-  std::string cached_frame_;  // the last frame looked up, and its R, p
+  std::string cached_frame_, cached_target_;  // the last lookup, and its R, p
   double cached_[12];
 };
 
@@ -397,7 +410,7 @@ class PositionsAt {
  public:
   PositionsAt(const jk_model &m, const std::vector<JointColumn> &joints, const States &s)
       : m_(m), joints_(joints), s_(s), q_(m.nq, 0.0) {
-    for (double &x : q_) x = 0.0;
+    jk_model_neutral(&m, q_.data());
     for (const ros::Time &t : s.stamps) time_.push_back(seconds(t, s.t0));
   }
   bool inside(double t) const { return t >= time_.front() && t <= time_.back(); }
@@ -412,6 +425,10 @@ class PositionsAt {
       const std::vector<double> &x = s_.q[u];
       q_[m_.body_qadr[j.body]] = (1 - w) * x[seg_] + w * x[b];
     }
+    // a moving base's pose (the root's coordinates come first): the
+    // quaternion's chord, which jk_kinematics normalises
+    for (std::size_t c = 0; c < s_.base.size(); c++)
+      q_[c] = (1 - w) * s_.base[c][seg_] + w * s_.base[c][b];
     jk_mimic_q(&m_, q_.data());
     return q_.data();
   }
@@ -431,8 +448,11 @@ void locate_rows(csv::Table *t, const std::vector<ros::Time> &stamps) {
   t->row_where = [shared, where_topic](std::size_t row) { return at_stamp(where_topic, shared->at(row)); };
 }
 
+// target: the analysis' world frame in tf (the root link of a fixed base,
+// world_frame for a moving one).
 csv::Table read_wrench(Reader &r, const jk_model &m, const WrenchTopic &w, const States &s,
                        PositionsAt *positions, std::unique_ptr<BagTf> *tf,
+                       const std::string &target,
                        const std::function<void(const std::string &)> &warn) {
   const std::string where_topic = r.path() + ": " + w.topic;
   const int link = jk_model_link(&m, w.link.c_str());
@@ -440,7 +460,6 @@ csv::Table read_wrench(Reader &r, const jk_model &m, const WrenchTopic &w, const
   std::unique_ptr<rosbag::View> v = r.view<geometry_msgs::WrenchStamped>(w.topic, true);
   std::unique_ptr<jk_data, void (*)(jk_data *)> d(jk_data_create(&m), jk_data_destroy);
   if (!d) throw std::bad_alloc();
-  const std::string root = m.link_name[m.body_link[0]];
   csv::Table t;
   t.file = where_topic;
   t.names.push_back("time");
@@ -488,9 +507,10 @@ csv::Table read_wrench(Reader &r, const jk_model &m, const WrenchTopic &w, const
     } else {
       if (!*tf) tf->reset(new BagTf(r));
       std::string why;
-      if (!(*tf)->pose(root, frame, st, R, p, &why))
+      if (!(*tf)->pose(target, frame, st, R, p, &why))
         fail(where(), "frame_id '" + frame + "' is neither a link of the model nor in the bag's tf "
-                    "(/tf, /tf_static) relative to the root link '" + root +
+                    "(/tf, /tf_static) relative to " +
+                        (m.body_link[0] < 0 ? "world_frame '" : "the root link '") + target +
                         "' at this stamp: " + why);
     }
     jk_wrench_to_parent(R, p, raw, world);
@@ -505,6 +525,29 @@ csv::Table read_wrench(Reader &r, const jk_model &m, const WrenchTopic &w, const
          "a link, placed by the joint positions at their stamp)");
   locate_rows(&t, stamps);
   return t;
+}
+
+// A moving base: the root link's pose in world_frame at every joint state's
+// stamp, as the node's moving base looks it up (the exact stamp, tf2
+// interpolating between its samples, never extrapolating), into s->base.
+// Quaternions are made sign-continuous here only so that PositionsAt can
+// interpolate them; the analysis checks and normalises them as CSV input.
+void read_base_pose(BagTf &tf, const jk_model &m, const std::string &world_frame,
+                    const std::string &where_topic, States *s) {
+  const std::string root = m.link_name[m.body_link[1]];
+  s->base.assign(7, std::vector<double>(s->stamps.size()));
+  double prev[4] = {0, 0, 0, 1};
+  for (std::size_t row = 0; row < s->stamps.size(); row++) {
+    double x[7];
+    std::string why;
+    if (!tf.pose_quat(world_frame, root, s->stamps[row], x, x + 3, &why))
+      fail(at_stamp(where_topic, s->stamps[row]),
+           "no base pose: the bag's tf (/tf, /tf_static) has no transform of the root link '" +
+               root + "' in world_frame '" + world_frame + "' at this stamp: " + why);
+    const double dot = x[3] * prev[0] + x[4] * prev[1] + x[5] * prev[2] + x[6] * prev[3];
+    for (int c = 0; c < 7; c++) s->base[c][row] = c >= 3 && dot < 0 ? -x[c] : x[c];
+    for (int c = 0; c < 4; c++) prev[c] = s->base[3 + c][row];
+  }
 }
 
 // Recorders subscribe to each topic on its own, so the topics of a bag start
@@ -544,12 +587,17 @@ void trim_to_wrenches(Trial *trial, const std::function<void(const std::string &
 }  // namespace
 
 Trial read_trial(const std::string &path, const jk_model &m, const std::string &joint_states,
-                 const std::vector<WrenchTopic> &wrenches,
+                 const std::vector<WrenchTopic> &wrenches, const std::string &world_frame,
                  const std::function<void(const std::string &)> &warn) {
   Reader r(path);
   const std::vector<JointColumn> joints = model_joints(m);
   const std::string js_topic = global_topic(joint_states);
-  const States s = read_states(r, joints, js_topic, warn);
+  States s = read_states(r, joints, js_topic, warn);
+  std::unique_ptr<BagTf> tf;
+  if (!world_frame.empty()) {
+    tf.reset(new BagTf(r));
+    read_base_pose(*tf, m, world_frame, path + ": " + js_topic, &s);
+  }
   Trial trial;
   trial.t0 = s.t0;
   trial.stamps = s.stamps;
@@ -567,12 +615,18 @@ Trial read_trial(const std::string &path, const jk_model &m, const std::string &
       t.names.push_back("qd:" + joints[s.used[u]].name);
       t.columns.push_back(s.qd[u]);
     }
+  // the floating root's columns, as STATES.csv names them
+  static const char *const kBase[7] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  for (std::size_t c = 0; c < s.base.size(); c++) {
+    t.names.push_back(std::string("q:") + m.body_jntname[1] + ":" + kBase[c]);
+    t.columns.push_back(s.base[c]);
+  }
   locate_rows(&t, s.stamps);
   PositionsAt positions(m, joints, s);
-  std::unique_ptr<BagTf> tf;
+  const std::string world = world_frame.empty() ? m.link_name[m.body_link[0]] : world_frame;
   for (const WrenchTopic &w : wrenches)
     trial.wrenches.push_back(
-        read_wrench(r, m, {global_topic(w.topic), w.link}, s, &positions, &tf, warn));
+        read_wrench(r, m, {global_topic(w.topic), w.link}, s, &positions, &tf, world, warn));
   trim_to_wrenches(&trial, warn);
   return trial;
 }

@@ -61,16 +61,21 @@ struct Trial {
   // states and stamps, with a warning: a wrench is never extrapolated.
 };
 
-// Reads the trial from the bag at path. m: the model (fixed base, every
-// moving joint one-dof); joint_states: the JointState topic; wrenches: the
-// WrenchStamped topics. Throws csv::Error (one line, as above) for a file
+// Reads the trial from the bag at path. m: the model (every moving joint
+// one-dof, but with world_frame the root's floating joint); joint_states:
+// the JointState topic; wrenches: the WrenchStamped topics. world_frame ""
+// is a fixed base; otherwise (a moving base, the node's ~world_frame) the
+// root link's pose in world_frame at each joint state's stamp comes from the
+// bag's tf, as the columns q:<root joint>:x y z qx qy qz qw of states, and
+// tf-frame wrenches are looked up in world_frame. Throws csv::Error (one line, as above) for a file
 // that is no readable, indexed ROS bag, a missing topic or one of another
 // type, a message without a usable stamp, stamps that repeat or go back,
 // non-finite values, a moving joint missing from some or every message, a
-// wrench frame_id that is empty or neither a link nor in tf at its stamp.
+// wrench frame_id that is empty or neither a link nor in tf at its stamp, a
+// base pose missing from tf at a joint state's stamp.
 // warn receives warnings (ignored names, dropped samples).
 Trial read_trial(const std::string &path, const jk_model &m, const std::string &joint_states,
-                 const std::vector<WrenchTopic> &wrenches,
+                 const std::vector<WrenchTopic> &wrenches, const std::string &world_frame,
                  const std::function<void(const std::string &)> &warn);
 
 }  // namespace bag

@@ -20,9 +20,12 @@ KineticsMessages::KineticsMessages(const jk_model &m) {
   std::vector<std::string> names;
   for (int k = 0; k < m.nv; k++) {
     const int b = m.dof_body[k];
+    if (m.body_nv[b] != 1) continue;  // a moving base's root: base_residual
     body_.push_back(b);
     names.emplace_back(m.body_jntname[b]);
   }
+  moving_base = m.body_link[0] < 0;
+  if (moving_base) base_residual.header.frame_id = m.link_name[m.body_link[1]];
   const std::size_t n = names.size();
   size_kinetics_msgs(names, efforts, powers, kinetics);
   reactions.resize(n);
@@ -42,6 +45,10 @@ void KineticsMessages::fill(const jk_model &m, const jk_data &d, const Efforts &
     reactions[k].header.stamp = stamp;
     wrench_to_msg(&d.f[6 * b], reactions[k].wrench);
   }
+  if (!moving_base) return;
+  // the floating joint's efforts [n; f] (S = identity): root frame, about its origin
+  base_residual.header.stamp = stamp;
+  wrench_to_msg(e.tau, base_residual.wrench);
 }
 
 namespace {
@@ -92,6 +99,7 @@ void KineticsBagWriter::write(std::size_t row, const jk_model &m, const jk_data 
   bag_->write("/joint_kinetics", t, msgs_.kinetics);
   for (std::size_t k = 0; k < msgs_.reactions.size(); k++)
     bag_->write(msgs_.reaction_topics[k], t, msgs_.reactions[k]);
+  if (msgs_.moving_base) bag_->write("/base_residual", t, msgs_.base_residual);
 }
 
 void KineticsBagWriter::commit() {

@@ -13,8 +13,10 @@
 //                               the parent applies to the child across the
 //                               joint, in the child link's frame, about its
 //                               origin (frame_id = the child link)
+//   /base_residual              (a moving base only) geometry_msgs/WrenchStamped:
+//                               the residual wrench on the root link, its frame
 // The same meaning as the node's topics (docs/node.md); the node's
-// kinetics_markers, induced_accelerations and base_residual are not written.
+// kinetics_markers and induced_accelerations are not written.
 //
 // The file is written by BagWriter (bag_writer.h: uncompressed chunks, one
 // forward pass), in a fixed order, so two runs on the same input give the
@@ -62,6 +64,11 @@ class KineticsMessages {
   joint_kinetics::JointKinetics kinetics;
   std::vector<geometry_msgs::WrenchStamped> reactions;  // per moving joint
   std::vector<std::string> reaction_topics;             // "/reaction_wrenches/<joint>"
+  // a moving base (the model's root on a floating joint, world_frame): its
+  // residual wrench, as the node's base_residual; the messages above then
+  // hold the one-dof joints only
+  bool moving_base = false;
+  geometry_msgs::WrenchStamped base_residual;
 
  private:
   std::vector<int> body_;  // per moving joint: its body

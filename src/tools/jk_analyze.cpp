@@ -48,11 +48,12 @@ constexpr double kDefaultMimicTolerance = 1e-4;
 const char kHelp[] =
     "usage: jk_analyze --urdf MODEL.urdf --states STATES.csv [--wrenches WRENCHES.csv]\n"
     "                  [--gravity GX,GY,GZ] [--cutoff HZ|auto | --no-filter] [--out OUT.csv]\n"
-    "                  [--params NODE.yaml] [--mimic-tolerance X] [--repair-inertia]\n"
+    "                  [--params NODE.yaml] [--world-frame FRAME] [--mimic-tolerance X]\n"
+    "                  [--repair-inertia]\n"
     "       jk_analyze --urdf MODEL.urdf --bag TRIAL.bag [--joint-states TOPIC]\n"
     "                  [--wrench TOPIC=LINK ...] [--params NODE.yaml] [--gravity GX,GY,GZ]\n"
     "                  [--cutoff HZ|auto | --no-filter] [--out OUT.csv] [--out-bag OUT.bag]\n"
-    "                  [--mimic-tolerance X] [--repair-inertia]\n"
+    "                  [--world-frame FRAME] [--mimic-tolerance X] [--repair-inertia]\n"
     "                  [--gait LINK ... --report DIR [gait options]]\n"
     "                  [--conventions FILE.yaml] [--sto OUT.sto]\n"
     "\n"
@@ -114,10 +115,19 @@ const char kHelp[] =
     "--params     the node's parameter file (config/kinetics.yaml format):\n"
     "             external_wrenches (as --wrench), gravity, cutoff_hz (0 = no\n"
     "             filtering), filter_order (of each pass), mimic_tolerance;\n"
-    "             world_frame must be \"\" (fixed base). Live-only keys set to\n"
+    "             world_frame (as --world-frame). Live-only keys set to\n"
     "             other than the node's defaults, and unknown keys, are warned\n"
     "             about and ignored. Flags override the file; --wrench replaces its\n"
     "             list.\n"
+    "--world-frame FRAME\n"
+    "             a moving base, as the node's ~world_frame: the root link of the\n"
+    "             (fixed-root) URDF moves in FRAME on a floating joint named\n"
+    "             <root link>_root. With --bag its pose is looked up in the bag's\n"
+    "             tf at each joint state's stamp (exact stamp; an error naming the\n"
+    "             frame and stamp if tf has none), and tf-frame wrenches are\n"
+    "             looked up in FRAME; with --states its columns are the floating\n"
+    "             root's (above). The output then has its residual columns (and\n"
+    "             --out-bag /base_residual).\n"
     "--gravity    world-frame gravity in m/s^2 (default 0,0,-9.81).\n"
     "--cutoff HZ  zero-lag Butterworth low-pass: a 2nd-order filter run forward and\n"
     "             backward, designed so the combined response is -3 dB at HZ\n"
@@ -177,6 +187,8 @@ class UsageError : public std::runtime_error {
 struct Options {
   std::string urdf, states, wrenches, out;
   std::string bag, joint_states = "/joint_states", out_bag, params;
+  std::string world_frame;  // --world-frame: "" fixed base, else the root's floating joint
+  bool have_world_frame = false;
   std::vector<jk::bag::WrenchTopic> bag_wrenches;  // --wrench TOPIC=LINK, in order
   bool have_gravity = false;
   double gravity[3] = {0, 0, 0};
@@ -263,7 +275,7 @@ void set_gait_option(Options *o, const std::string &arg, const std::string &valu
 bool parse_args(int argc, char **argv, Options *o) {
   const std::vector<std::string> valued{
       "--urdf", "--states", "--wrenches", "--gravity",  "--cutoff", "--out", "--mimic-tolerance",
-      "--bag",  "--joint-states", "--wrench", "--params", "--out-bag"};
+      "--bag",  "--joint-states", "--wrench", "--params", "--out-bag", "--world-frame"};
   const std::vector<std::string> flags{"--no-filter", "--repair-inertia"};
   std::vector<std::string> seen;
   for (int i = 1; i < argc; i++) {
@@ -311,6 +323,7 @@ bool parse_args(int argc, char **argv, Options *o) {
     else if (arg == "--joint-states") o->joint_states = value;
     else if (arg == "--params") o->params = value;
     else if (arg == "--out-bag") o->out_bag = value;
+    else if (arg == "--world-frame") o->world_frame = value, o->have_world_frame = true;
     else if (arg == "--wrench") {
       const std::size_t at = value.find('=');
       if (at == 0 || at == std::string::npos || at + 1 == value.size())
@@ -939,6 +952,7 @@ void apply_params(Options *o) {
   }
   if (p.have_filter_order) o->filter_order = p.filter_order;
   if (p.have_mimic_tolerance && !o->have_mimic_tolerance) o->mimic_tolerance = p.mimic_tolerance;
+  if (p.have_world_frame && !o->have_world_frame) o->world_frame = p.world_frame;
 }
 
 // Both outputs or neither: the bag is complete (in its temporary file)
@@ -962,6 +976,8 @@ void run(Options o) {
   jk::UrdfOptions uo;
   uo.repair_inertia = o.repair_inertia;
   uo.warn = warn;
+  // a moving base as the node's: the root link on a floating joint
+  if (!o.world_frame.empty()) uo.base_joint = "floating";
   jk::ModelPtr m;
   try {
     m = jk::model_from_urdf_file(o.urdf, uo);
@@ -975,13 +991,20 @@ void run(Options o) {
     const int rc = jk_model_set_gravity(m.get(), o.gravity);
     if (rc != JK_OK) throw std::runtime_error(std::string("--gravity: ") + jk_strerror(rc));
   }
-  const jk::base::Root root = jk::base::find_root(*m, o.urdf);
+  jk::base::Root root;
+  try {
+    root = jk::base::find_root(*m, o.urdf);
+  } catch (const std::runtime_error &e) {
+    if (o.world_frame.empty()) throw;
+    throw std::runtime_error(std::string(e.what()) + " (world_frame gives the root link of a "
+                             "fixed-root URDF a floating joint: this URDF has its own)");
+  }
   const std::vector<Joint> joints = moving_joints(*m, o.urdf, root);
-  if (root.body && !o.bag.empty())
+  if (root.body && !o.bag.empty() && o.world_frame.empty())
     throw std::runtime_error(o.urdf + ": joint '" + root.joint + "' is a " +
                              (root.type == JK_JOINT_FLOATING ? "floating" : "planar") +
                              " root joint: a JointState carries no multi-dof joint, so --bag "
-                             "takes a fixed-root model");
+                             "takes a fixed-root model, its base pose from tf with world_frame");
   // the inputs: STATES.csv and WRENCHES.csv, or the same tables from a bag
   jk::csv::Table states;
   std::vector<jk::csv::Table> wrenches;  // per file or topic
@@ -990,7 +1013,8 @@ void run(Options o) {
     states = jk::csv::read(o.states);
     if (!o.wrenches.empty()) wrenches.push_back(jk::csv::read(o.wrenches));
   } else {
-    jk::bag::Trial trial = jk::bag::read_trial(o.bag, *m, o.joint_states, o.bag_wrenches, warn);
+    jk::bag::Trial trial = jk::bag::read_trial(o.bag, *m, o.joint_states, o.bag_wrenches,
+                                                   o.world_frame, warn);
     states = std::move(trial.states);
     wrenches = std::move(trial.wrenches);
     if (!o.out_bag.empty())

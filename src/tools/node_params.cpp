@@ -110,10 +110,8 @@ NodeParams read_node_params(const std::string &path,
       if (p.mimic_tolerance < 0) fail(path, v, "mimic_tolerance: must be >= 0");
       p.have_mimic_tolerance = true;
     } else if (key == "world_frame") {
-      if (!text(path, v, key).empty())
-        fail(path, v, "world_frame '" + v.Scalar() +
-                          "': a moving base is not supported by jk_analyze yet (fixed bases only: "
-                          "world_frame \"\")");
+      p.world_frame = text(path, v, key);
+      p.have_world_frame = true;
     } else {
       const LiveOnly *l = nullptr;
       for (const LiveOnly &c : kLiveOnly)

@@ -6,8 +6,8 @@
 //   cutoff_hz          the zero-lag low-pass cutoff; 0 = no filtering
 //   filter_order       the Butterworth order of each pass (forward, backward)
 //   mimic_tolerance    as --mimic-tolerance
-//   world_frame        must be "" (fixed base): a moving base is not
-//                      supported offline yet
+//   world_frame        "" (fixed base) or the frame the root link moves in
+//                      (a moving base: its pose from the bag's tf)
 // The node's other parameters shape its live stream (sample_rate_hz,
 // wrench_max_age, each input's max_age, stale_wrench, wrench_wait,
 // watchdog_timeout, publish_induced, marker_scale): they have no offline
@@ -36,11 +36,12 @@ struct NodeParams {
   int filter_order = 0;
   bool have_mimic_tolerance = false;
   double mimic_tolerance = 0.0;
+  bool have_world_frame = false;
+  std::string world_frame;  // "": fixed base
 };
 
 // Reads and checks the file. Throws csv::Error "FILE:LINE:COLUMN: message"
-// (a YAML syntax error, a value of the wrong type or out of range, a moving
-// base). warn receives the warnings described above.
+// (a YAML syntax error, a value of the wrong type or out of range). warn receives the warnings described above.
 NodeParams read_node_params(const std::string &path,
                             const std::function<void(const std::string &)> &warn);
 

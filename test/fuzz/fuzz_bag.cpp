@@ -50,7 +50,8 @@ void check_table(const jk::csv::Table &t, size_t columns) {
 long read_directly() {
   try {
     const jk::bag::Trial trial = jk::bag::read_trial(
-        g_input, *g_model, "joint_states", {{"force_plate/wrench", "foot"}}, [](const std::string &) {});
+        g_input, *g_model, "joint_states", {{"force_plate/wrench", "foot"}}, "",
+        [](const std::string &) {});
     const jk::csv::Table &s = trial.states;
     JK_FUZZ_CHECK(s.names.size() == 4 || s.names.size() == 7, "%zu states columns", s.names.size());
     check_table(s, s.names.size());
