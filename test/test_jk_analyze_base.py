@@ -93,19 +93,48 @@ def applied(t):
     return f, n
 
 
+def composite_limb(q0):
+    """The limb (LIMB["floating"]) with its swing joint held at q0, one rigid
+    body: mass, com and inertia about the com in pelvis axes (parallel axis
+    theorem), and the arm's com r."""
+    r = common.R * np.array([math.cos(q0), 0.0, -math.sin(q0)])  # R_y(q0) x
+    parts = [(PELVIS_M, np.array(PELVIS_C), np.diag([0.05, 0.06, 0.07])),
+             (common.M, r, common.I_C * np.eye(3))]
+    mass = sum(m for m, _, _ in parts)
+    com = sum(m * c for m, c, _ in parts) / mass
+    inertia = sum(I + m * ((d @ d) * np.eye(3) - np.outer(d, d))
+                  for m, c, I in parts for d in [c - com])
+    return mass, com, inertia, r
+
+
+LIMB_Q0 = 0.6  # rad: the held swing angle of the composite limb
+BODIES = {"free": (BODY_M, BODY_C, BODY_I), "limb": composite_limb(LIMB_Q0)[:3]}
+
+
+class Motion:
+    """A simulated rigid-body motion, per sample: t, the link origin p (world),
+    the quaternion u (body to world), omega w and its rate wd (body axes), the
+    com acceleration ac (world)."""
+
+    def __init__(self, **kw):
+        self.__dict__.update({k: np.array(v) for k, v in kw.items()})
+
+
 @functools.lru_cache(maxsize=None)
-def simulate_free_body(rate, duration=2.0, substeps=5):
-    """The free body under gravity (0, 0, -G) and applied(t), sampled at `rate`:
-    times, link-origin positions p (world), quaternions u (body to world).
-    State: com position and velocity (world), u, omega (body); RK4 with
-    `substeps` steps per sample (local error ~(|omega| h)^5 ~ 1e-15 per step at
-    1 kHz, far below what is tested). Cached: the arrays are read only."""
+def simulate_free_body(rate, body="free", duration=2.0, substeps=5):
+    """BODIES[body] under gravity (0, 0, -G) and applied(t) (at its com),
+    sampled at `rate`: a Motion. State: com position and velocity (world), u,
+    omega (body); RK4 with `substeps` steps per sample (local error
+    ~(|omega| h)^5 ~ 1e-15 per step at 1 kHz, far below what is tested).
+    Cached: the arrays are read only."""
+    mass, com, inertia = BODIES[body]
+
     def deriv(t, s):
         pc, vc, u, w = s[:3], s[3:6], s[6:10], s[10:]
         f, n = applied(t)
         Rm = quat_rot(u / np.linalg.norm(u))
-        a = f / BODY_M + np.array([0, 0, -G])
-        wd = np.linalg.solve(BODY_I, Rm.T @ n - np.cross(w, BODY_I @ w))
+        a = f / mass + np.array([0, 0, -G])
+        wd = np.linalg.solve(inertia, Rm.T @ n - np.cross(w, inertia @ w))
         ud = 0.5 * quat_mul(u, np.concatenate([w, [0.0]]))
         return np.concatenate([vc, a, ud, wd])
 
@@ -114,13 +143,14 @@ def simulate_free_body(rate, duration=2.0, substeps=5):
     s = np.concatenate([[0.3, -0.2, 1.0], [0.5, 0.2, 1.5], u0, [1.5, -2.0, 3.0]])
     n = int(round(duration * rate)) + 1
     h = 1.0 / rate / substeps
-    times, p, u = [], [], []
+    rows = {k: [] for k in ("t", "p", "u", "w", "wd", "ac")}
     for k in range(n):
         t = k / rate
         uk = s[6:10] / np.linalg.norm(s[6:10])
-        times.append(t)
-        p.append(s[:3] - quat_rot(uk) @ BODY_C)
-        u.append(uk)
+        d = deriv(t, s)
+        for name, v in (("t", t), ("p", s[:3] - quat_rot(uk) @ com), ("u", uk), ("w", s[10:]),
+                        ("wd", d[10:]), ("ac", d[3:6])):
+            rows[name].append(v)
         for j in range(substeps):
             tj = t + j * h
             k1 = deriv(tj, s)
@@ -129,7 +159,7 @@ def simulate_free_body(rate, duration=2.0, substeps=5):
             k4 = deriv(tj + h, s + h * k3)
             s = s + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             s[6:10] /= np.linalg.norm(s[6:10])
-    return np.array(times), np.array(p), np.array(u)
+    return Motion(**rows)
 
 
 def floating_columns(joint, p, u):
@@ -153,7 +183,8 @@ class BaseTest(common.AnalyzeTest):
     def free_trial(self, rate, with_wrench=True, flip=False):
         """Writes the simulated free body at `rate`; returns (states, wrenches or
         None, times, p, u). flip: every other quaternion negated."""
-        t, p, u = simulate_free_body(rate)
+        sim = simulate_free_body(rate)
+        t, p, u = sim.t, sim.p, sim.u
         us = u * np.where(np.arange(len(t)) % 2 == 1, -1.0, 1.0)[:, None] if flip else u
         states = self.path("free_%d%s.csv" % (rate, "_flip" if flip else ""))
         common.write_csv(states, [("time", t)] + floating_columns("base", p, us))
@@ -252,6 +283,51 @@ class FreeBodyTest(BaseTest):
         _, got = self.analyze("--urdf", urdf, "--states", scaled, "--wrenches", wrenches)
         for name in ref:
             np.testing.assert_allclose(got[name], ref[name], rtol=1e-9, atol=1e-8, err_msg=name)
+
+
+class HeldLimbTest(BaseTest):
+    """Coupling of the base and a joint: the limb with its swing joint held at
+    LIMB_Q0 is one rigid body, simulated as the free body is (its composite
+    mass and inertia), tumbling under gravity and applied(t) on the pelvis.
+    The residual is ~0, and the swing effort is what holds the arm on the
+    accelerating, turning base: from the arm's own Newton-Euler equations
+    about the joint (pelvis axes), y . (I_C alpha + r x m (a_arm - g)),
+    a_arm = a_com + alpha x (r - c) + omega x (omega x (r - c)). The same
+    error bounds as FreeBodyTest (the same differences of the same kind of
+    motion; seen on the swing: rms 2.4e-6, max 2.9e-5 N m of up to 17 N m)."""
+
+    def test_residual_and_joint_effort(self):
+        sim = simulate_free_body(1000, "limb")
+        mass, com, _, r = composite_limb(LIMB_Q0)
+        urdf = self.write("limb.urdf", LIMB["floating"])
+        states = self.path("held.csv")
+        common.write_csv(states, [("time", sim.t)] + floating_columns("base", sim.p, sim.u) +
+                         [("q:swing", 0 * sim.t + LIMB_Q0)])
+        pc = sim.p + np.einsum("kij,j->ki", np.array([quat_rot(x) for x in sim.u]), com)
+        fn = np.array([np.concatenate(applied(x)) for x in sim.t])
+        wrenches = self.path("held_wrenches.csv")
+        common.write_csv(wrenches, [("time", sim.t)] +
+                         [("%s:pelvis" % c, fn[:, k]) for k, c in enumerate(["fx", "fy", "fz"])] +
+                         [("%s:pelvis" % c, pc[:, k]) for k, c in enumerate(["px", "py", "pz"])] +
+                         [("%s:pelvis" % c, fn[:, 3 + k]) for k, c in enumerate(["mx", "my", "mz"])])
+        _, out = self.analyze("--urdf", urdf, "--states", states, "--wrenches", wrenches,
+                              "--no-filter")
+        n, f = residual(out)
+        self.assert_small(np.hstack([n, f]))
+        expected = []
+        for k in range(len(sim.t)):
+            Rm, w, wd = quat_rot(sim.u[k]), sim.w[k], sim.wd[k]
+            d = r - com
+            a_arm = Rm.T @ sim.ac[k] + np.cross(wd, d) + np.cross(w, np.cross(w, d))
+            g = Rm.T @ np.array([0.0, 0.0, -G])
+            expected.append((common.I_C * wd + np.cross(r, common.M * (a_arm - g)))[1])
+        err = out["tau:swing"] - np.array(expected)
+        print("held limb: swing effort error rms %.3g, max %.3g (effort up to %.3g N m)" %
+              (math.sqrt(np.mean(err ** 2)), np.max(np.abs(err)), np.max(np.abs(expected))),
+              file=sys.stderr)
+        self.assert_small(err[:, None])
+
+    assert_small = FreeBodyTest.assert_small
 
 
 def swing(t):
@@ -462,7 +538,8 @@ class BagBaseTest(BaseTest):
         import test_jk_analyze_bag as bags  # rosbag, rospy: only these tests need them
         self.bags = bags
         self.urdf_path = self.write("limb.urdf", LIMB["fixed_y"])
-        self.t, self.p, self.u = simulate_free_body(self.RATE)
+        sim = simulate_free_body(self.RATE)
+        self.t, self.p, self.u = sim.t, sim.p, sim.u
         self.q = swing(self.t)[0]
         # the plate: turned about z and shifted, on /tf_static
         self.plate_q = np.array([0.0, 0.0, math.sin(0.3), math.cos(0.3)])
