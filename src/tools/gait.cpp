@@ -734,12 +734,14 @@ std::vector<Event> detect_events(const std::vector<double> &time, const std::vec
 void write_reports(const jk_model &m, const csv::Table &raw,
                    const std::vector<csv::Table> &wrenches, const Options &o) {
   if (o.links.empty() && o.sto.empty()) return;
-  // the joints as the analysis names them (tau: columns, table order)
+  // the joints as the analysis names them (tau: columns, table order); a
+  // moving base's root columns ("<joint>:<c>", the residual) are curves of
+  // cycle.csv but no joint of the panels, peaks and conventions
   std::vector<std::string> joints;
   for (const std::string &n : raw.names) {
     std::string prefix, key;
     split_column(n, &prefix, &key);
-    if (prefix == "tau") joints.push_back(key);
+    if (prefix == "tau" && key.find(':') == std::string::npos) joints.push_back(key);
   }
   const Conventions conv =
       o.conventions.empty() ? Conventions() : Conventions::load(o.conventions, joints);

@@ -122,7 +122,9 @@ void unwrap(std::vector<double> *angle) {
   double offset = 0, prev_raw = x.empty() ? 0 : x[0];
   for (std::size_t i = 1; i < x.size(); i++) {
     const double raw = x[i];
-    offset -= 2 * kPi * std::round((raw - prev_raw) / (2 * kPi));
+    const double next = offset - 2 * kPi * std::round((raw - prev_raw) / (2 * kPi));
+    // absurd angles (near DBL_MAX) are left as they are: never made non-finite
+    offset = std::isfinite(next) && std::isfinite(raw + next) ? next : 0.0;
     prev_raw = raw;
     x[i] = raw + offset;
   }
