@@ -443,6 +443,37 @@ class LimbTest(BaseTest):
                              ["tau:base:theta", "tau:base:x", "tau:base:y"])
 
 
+class GaitTest(BaseTest):
+    """--gait with a moving base: the walking trial with a base at rest where
+    the fixed model's root is (--world-frame) gives the fixed-base report,
+    figure included, plus the residual's curves in cycle.csv."""
+
+    def test_report_as_fixed_base(self):
+        leg, src = self.urdf("leg3.urdf"), os.path.join(common.SRC, "data")
+        names, cols = common.parse_csv(open(os.path.join(src, "leg3_walk_states.csv")).read())
+        n = len(cols["time"])
+        pose = [0.0] * 6 + [1.0]
+        states = self.path("walk_states.csv")
+        common.write_csv(states, [(c, cols[c]) for c in names] +
+                         [("q:hip_root:" + c, np.full(n, v)) for c, v in zip(FLOATING_Q, pose)])
+        common_args = ["--urdf", leg, "--gravity", "0,-9.81,0", "--wrenches",
+                       os.path.join(src, "leg3_walk_wrenches.csv"), "--gait", "foot", "--mass", "70"]
+        self.analyze(*common_args, "--states", os.path.join(src, "leg3_walk_states.csv"),
+                     "--report", self.path("fixed"), "--no-plot")
+        self.analyze(*common_args, "--states", states, "--world-frame", "world",
+                     "--report", self.path("moving"))
+        self.assertTrue(os.path.exists(self.path("moving/gait.png")))
+        for f in ("events.csv", "strides.csv", "joints.csv", "summary.csv"):
+            with open(self.path("fixed/" + f)) as a, open(self.path("moving/" + f)) as b:
+                self.assertEqual(b.read(), a.read(), f)
+        fixed = common.parse_csv(open(self.path("fixed/cycle.csv")).read())
+        moving = common.parse_csv(open(self.path("moving/cycle.csv")).read())
+        self.assertEqual([c for c in moving[0] if "hip_root" not in c], fixed[0])
+        self.assertIn("mean:tau:hip_root:vy", moving[0])
+        for c in fixed[0]:
+            np.testing.assert_array_equal(moving[1][c], fixed[1][c], c)
+
+
 class UnwrapTest(BaseTest):
     """Angles given wrapped into (-pi, pi] are unwrapped before filtering and
     differencing: the output is that of the continuous angle (a wrap is a
