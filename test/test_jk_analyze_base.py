@@ -472,6 +472,12 @@ class GaitTest(BaseTest):
         self.assertIn("mean:tau:hip_root:vy", moving[0])
         for c in fixed[0]:
             np.testing.assert_array_equal(moving[1][c], fixed[1][c], c)
+        with open(self.path("moving/units.csv")) as f:
+            units = {tuple(line.split(",")[:2]): line.strip().split(",")[2] for line in f}
+        self.assertEqual(units[("cycle.csv", "mean:q:hip_root:qw")], "1")
+        self.assertEqual(units[("cycle.csv", "mean:q:hip_root:x")], "m")
+        self.assertEqual(units[("cycle.csv", "mean:tau:hip_root:vy")], "N/kg")
+        self.assertEqual(units[("cycle.csv", "mean:tau:hip_root:wz")], "N m/kg")
 
 
 class UnwrapTest(BaseTest):

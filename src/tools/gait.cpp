@@ -380,6 +380,10 @@ std::string unit(const jk_model &m, const std::string &column, bool per_kg) {
   const std::string kg = per_kg ? "/kg" : "";
   if (prefix == "tau") return (lin ? "N" : "N m") + kg;
   if (prefix == "power") return "W" + kg;
+  // a floating joint's quaternion components have no unit
+  const std::size_t colon = key.rfind(':');
+  const std::string c = colon == std::string::npos ? "" : key.substr(colon + 1);
+  if (prefix == "q" && (c == "qx" || c == "qy" || c == "qz" || c == "qw")) return "1";
   if (prefix == "q") return lin ? "m" : "rad";
   if (prefix == "qd") return lin ? "m/s" : "rad/s";
   return lin ? "m/s^2" : "rad/s^2";
