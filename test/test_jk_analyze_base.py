@@ -504,6 +504,39 @@ class UnwrapTest(BaseTest):
             for c in angle_columns:
                 self.assertLess(np.max(np.abs(np.diff(res[1][c]))), 0.1, c)
 
+    def test_cutoff_auto_sees_the_continuous_signals(self):
+        """--cutoff auto analyses the positions as they are filtered: a wrapped
+        theta, or quaternions of alternating sign, choose the cutoff (said on
+        stderr) and give the output of the continuous ones."""
+        urdf = self.write("planar.urdf", LIMB["planar"])
+        t = np.arange(0, 2.0, 0.005)
+        theta = 0.4 + 5.0 * t + 0.5 * np.sin(3 * t) + 1e-4 * np.sin(37 * t * t)
+        wrapped = np.arctan2(np.sin(theta), np.cos(theta))
+        free = self.write("free.urdf", FREE)
+        sim = simulate_free_body(200)
+        flip = np.where(np.arange(len(sim.t)) % 2 == 1, -1.0, 1.0)[:, None]
+        cases = [(urdf, [[("time", t), ("q:base:x", 0.1 * t), ("q:base:y", 0 * t),
+                          ("q:base:theta", a), ("q:swing", 0.2 * np.sin(t))]
+                         for a in (theta, wrapped)]),
+                 (free, [[("time", sim.t)] + floating_columns("base", sim.p, u)
+                         for u in (sim.u, sim.u * flip)])]
+        for model, (plain, other) in cases:
+            res = []
+            for name, cols in (("plain", plain), ("other", other)):
+                states = self.path(name + ".csv")
+                common.write_csv(states, cols)
+                out = self.path(name + "_out.csv")
+                rc, _, err = self.run_tool("--urdf", model, "--states", states, "--cutoff", "auto",
+                                           "--gravity", "0,-9.81,0", "--out", out)
+                self.assertEqual(rc, 0, err)
+                self.assertIn("--cutoff auto: ", err)
+                with open(out) as f:
+                    res.append((err.split(" Hz,")[0], common.parse_csv(f.read())[1]))
+            self.assertEqual(res[1][0], res[0][0])
+            for name in res[0][1]:
+                np.testing.assert_allclose(res[1][1][name], res[0][1][name], rtol=1e-9,
+                                           atol=1e-9, err_msg=name)
+
     def test_planar_theta(self):
         urdf = self.write("planar.urdf", LIMB["planar"])
         self.compare(urdf, lambda t, a: [("q:base:x", 0.1 * t), ("q:base:y", 0 * t),

@@ -469,29 +469,54 @@ void filter_columns(const jk::csv::Table &t, double step, double cutoff_hz, int 
   }
 }
 
+// The position columns of t as they are filtered: q:<joint> of a revolute
+// joint unwrapped, a floating or planar root's coordinates made continuous
+// (moving_base.h); the other columns empty. The residual analysis and
+// read_states both see these: a wrap of 2 pi or a quaternion's sign flip is
+// no signal.
+std::vector<std::vector<double>> continuous_positions(const jk::csv::Table &t, const jk_model &m,
+                                                      const jk::base::Root &root) {
+  std::vector<std::vector<double>> x(t.names.size());
+  for (std::size_t c = 0; c < t.names.size(); c++) {
+    if (t.names[c].compare(0, 2, "q:") != 0) continue;
+    x[c] = t.columns[c];
+    const int b = jk_model_joint(&m, t.names[c].c_str() + 2);
+    if (b > 0 && m.body_jnttype[b] == JK_JOINT_REVOLUTE) jk::base::unwrap(&x[c]);
+  }
+  std::vector<int> col;
+  for (const std::string &c : root.q_suffix) col.push_back(t.find("q:" + root.joint + ":" + c));
+  if (col.empty() || *std::min_element(col.begin(), col.end()) < 0) return x;  // (read_states says)
+  std::vector<std::vector<double>> q;
+  for (int c : col) q.push_back(std::move(x[c]));
+  jk::base::make_continuous(t, root, col, &q);
+  for (std::size_t k = 0; k < col.size(); k++) x[col[k]] = std::move(q[k]);
+  return x;
+}
+
 // --cutoff auto: Winter's residual analysis (jk_residual_cutoff) of every
-// position column, and the lowest of their cutoffs for all of them and the
-// wrenches. Matched filtering needs one cutoff, and the moments need the
+// position column (as continuous_positions gives it), and the lowest of
+// their cutoffs for all of them and the wrenches. Matched filtering needs one cutoff, and the moments need the
 // accelerations, whose noise grows with the cutoff's 2.5th power while the
 // analysis balances the positions' errors: of the columns' cutoffs the lowest
 // errs on the side that matters for kinetics (measured in
 // docs/jk_analyze.md: the highest doubled the hip's error). The search
 // stays below 0.4 times the lowest sampling rate, so that the wrenches can
 // take the cutoff too. Said on stderr, per column.
-double residual_cutoff(const jk::csv::Table &states,
-                       const std::vector<jk::csv::Table> &wrenches, int order) {
+double residual_cutoff(const jk::csv::Table &states, const std::vector<jk::csv::Table> &wrenches,
+                       int order, const jk_model &m, const jk::base::Root &root) {
   const int tc = time_column(states);
   const double step = check_time(states, tc, 3, "to choose a cutoff (--cutoff auto)", true);
   double max_hz = 0.4 / step;
   for (const jk::csv::Table &w : wrenches)
     max_hz = std::min(max_hz, 0.4 / check_time(w, time_column(w), 2, "to interpolate", true));
   std::vector<double> work(JK_RESIDUAL_WORK(states.rows()));
+  const std::vector<std::vector<double>> q = continuous_positions(states, m, root);
   double chosen = std::numeric_limits<double>::infinity();
   std::string per_column;
   for (std::size_t c = 0; c < states.names.size(); c++) {
     if (states.names[c].compare(0, 2, "q:") != 0) continue;
     jk_residual_fit fit;
-    const int rc = jk_residual_cutoff(states.columns[c].data(), static_cast<int>(states.rows()),
+    const int rc = jk_residual_cutoff(q[c].data(), static_cast<int>(states.rows()),
                                       1.0 / step, order, max_hz, work.data(), &fit);
     if (rc != JK_OK)
       states.fail_header(c, std::string("--cutoff auto: residual analysis failed: ") +
@@ -625,21 +650,14 @@ Kinematics read_states(const jk::csv::Table &t, const Options &o, const jk_model
   k.time = t.columns[tc];
   const std::size_t n = t.rows();
   std::vector<std::size_t> independent;
-  std::vector<std::vector<double>> qi;
+  std::vector<std::vector<double>> cont = continuous_positions(t, m, root), qi;
   for (std::size_t j = 0; j < joints.size(); j++)
     if (joints[j].master < 0) {
       independent.push_back(j);
-      qi.push_back(t.columns[col[j][0]]);
-      // no branch cut inside a filter: a joint reported in (-pi, pi] moves on
-      if (m.body_jnttype[m.dof_body[joints[j].dof]] == JK_JOINT_REVOLUTE)
-        jk::base::unwrap(&qi.back());
+      qi.push_back(std::move(cont[col[j][0]]));
     }
-  // the root's pose coordinates, made continuous, filtered with the joints
-  if (root.body) {
-    for (int c : root_col[0]) k.root_q.push_back(t.columns[c]);
-    jk::base::make_continuous(t, root, root_col[0], &k.root_q);
-    qi.insert(qi.end(), k.root_q.begin(), k.root_q.end());
-  }
+  // the root's pose coordinates, filtered with the joints
+  for (int c : root_col[0]) qi.push_back(std::move(cont[c]));
   if (o.filter && n >= 2) filter_columns(t, step, o.cutoff_hz, o.filter_order, &qi);
   if (root.body) {
     k.root_q.assign(qi.end() - root.nq(), qi.end());
@@ -1020,7 +1038,8 @@ void run(Options o) {
     if (!o.out_bag.empty())
       bag.reset(new jk::bag::KineticsBagWriter(o.out_bag, *m, std::move(trial.stamps)));
   }
-  if (o.filter && o.auto_cutoff) o.cutoff_hz = residual_cutoff(states, wrenches, o.filter_order);
+  if (o.filter && o.auto_cutoff)
+    o.cutoff_hz = residual_cutoff(states, wrenches, o.filter_order, *m, root);
   const Kinematics k = read_states(states, o, *m, joints, root);
   std::vector<LinkLoad> loads;
   for (const jk::csv::Table &w : wrenches) {
