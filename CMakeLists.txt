@@ -186,6 +186,7 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   jk_test(test_integrate)
   jk_test(test_filter)
   jk_test(test_mimic)
+  jk_test(test_rotation)
   # the no-allocation proof of every compute function: one program, since it
   # replaces malloc for the whole program
   jk_test(test_alloc jk_estimator jk_assist)
