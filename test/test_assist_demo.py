@@ -87,6 +87,11 @@ class AssistDemo(unittest.TestCase):
         log.close()
         return open(bag + ".log").read()
 
+    # the reduction is a property of the loop's timing (its delay sets how
+    # well the estimate follows the human), which AddressSanitizer stretches:
+    # seen 0.840 instead of ~0.78 beside other tests; test_assist_loop checks
+    # the reduction in process, deterministic, under the sanitizers too
+    @unittest.skipIf(os.environ.get("JK_SANITIZED") == "1", "timing-dependent, not under the sanitizers")
     def test_gain_lowers_the_humans_ankle_moment(self):
         g0, g3 = os.path.join(self.tmp, "g0.bag"), os.path.join(self.tmp, "g3.bag")
         self.launch(g0, "gain:=0", "duration:=6.6")

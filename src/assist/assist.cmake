@@ -17,5 +17,5 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
             ${CATKIN_DEVEL_PREFIX} ${CMAKE_CURRENT_SOURCE_DIR}
             --junit ${CMAKE_BINARY_DIR}/test_results/rostest_assist_demo.xml)
   set_tests_properties(rostest_assist_demo PROPERTIES TIMEOUT 240
-    ENVIRONMENT "ROS_HOME=${CMAKE_BINARY_DIR}/ros_home;PATH=/usr/bin:$ENV{PATH}")
+    ENVIRONMENT "ROS_HOME=${CMAKE_BINARY_DIR}/ros_home;PATH=/usr/bin:$ENV{PATH};JK_SANITIZED=$<BOOL:${JK_SANITIZE}>")
 endif()
