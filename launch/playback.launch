@@ -37,8 +37,8 @@
        joint_states connection when robot_state_publisher's came first).
        Hence /true_efforts only when something listens to it. -->
   <node name="player" pkg="rosbag" type="play" required="$(arg required)"
-        args="$(eval '--clock -d 2 --wait-for-subscribers -r %s %s %s --topics %s %s' % (rate, '--loop' if loop else '', bag, topics, '/true_efforts' if truth else ''))"/>
+        args="$(eval '--clock -d 2 --wait-for-subscribers --queue 10000 -r %s %s %s --topics %s %s' % (rate, '--loop' if loop else '', bag, topics, '/true_efforts' if truth else ''))"/>
   <node if="$(eval record != '')" name="recorder" pkg="rosbag" type="record"
-        args="-O $(arg record) /joint_efforts /joint_powers /true_efforts"/>
+        args="-O $(arg record) /joint_efforts /joint_powers /true_efforts /diagnostics"/>
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find joint_kinetics)/config/demo.rviz"/>
 </launch>

@@ -377,6 +377,79 @@ TEST(Pipeline, HeldQueueAndWrenchRingAreBounded) {
   EXPECT_EQ(sink.n, cap + extra);
 }
 
+// A 10 kHz plate whose ring has wrapped (1.5 rings sent), and joint states
+// that come late (a player ahead of the node): every stamp from before the
+// oldest kept sample to the newest finds its bracketing pair (the force is
+// linear in time, so interpolation is exact), and before the oldest the
+// nearest kept sample, the oldest. The evicted samples are never used.
+TEST(Pipeline, TenKilohertzPlateAlignedAnywhereInAWrappedRing) {
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.wrenches = {{"hand_wrench", "hand", 1.0}};  // max_age 1 s: every kept sample is a candidate
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  auto w_at = [](double t, double w[6]) {
+    for (int c = 0; c < 6; c++) w[c] = kHandWrench[c] * (1.0 + 3.0 * (t - 30.0));
+  };
+  const int ring = jk::KineticsPipeline::kWrenchCapacity, sent = ring + ring / 2;
+  const double dt = 1e-4;
+  double w[6];
+  for (int i = 0; i < sent; i++) {
+    const double t = 30.0 + dt * i;
+    w_at(t, w);
+    ASSERT_EQ(p.on_wrench(0, wrench(t, "hand", w), ros::Time(t), nullptr, nullptr), Reason::kNone) << p.message();
+  }
+  ASSERT_EQ(p.wrench_samples(0), ring);
+  const double oldest = 30.0 + dt * (sent - ring), newest = 30.0 + dt * (sent - 1);
+  const ros::Time now(newest);
+  // before the oldest kept sample (the evicted one before it is not used),
+  // then off-grid stamps across the whole ring, the last one the newest sample
+  std::vector<double> stamps = {oldest - 0.3 * dt};
+  for (double t = oldest + 0.37 * dt; t < newest; t += 0.0173) stamps.push_back(t);
+  stamps.push_back(newest);
+  for (size_t k = 0; k < stamps.size(); k++) {
+    ASSERT_EQ(p.on_joint_state(joint_state(stamps[k], kPose), now), Reason::kNone) << k << ": " << p.message();
+    ASSERT_EQ(sink.n, static_cast<long>(k + 1));
+    w_at(k == 0 ? oldest : p.efforts().header.stamp.toSec(), w);
+    Oracle o;
+    o.add_link_wrench("hand", w);
+    expect_efforts(p.efforts().effort, o.static_efforts(kPose));
+  }
+}
+
+// Samples lost from a 1 kHz input (its interval the median of its first 16):
+// a joint state whose bracketing pair lies more than 4 intervals apart, or
+// whose only candidate lies farther than that, is withheld (kInputGap) even
+// under stale_skip false, where a stale input means no contact; within 4
+// intervals it is answered as before. lost() counts the missing samples.
+TEST(Pipeline, LostWrenchSamplesAreNeverInterpolatedOrHeldOver) {
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.stale_skip = false;
+  cfg.wrenches = {{"hand_wrench", "hand"}};  // max_age 0.05 s: the hole lies within it
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  auto push = [&](double t) {
+    return p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr);
+  };
+  // received after every wrench (ROS time may not go back)
+  auto state = [&](double t) { return p.on_joint_state(joint_state(t, kPose), ros::Time(10.04)); };
+  for (int i = 0; i <= 20; i++) ASSERT_EQ(push(10.0 + 0.001 * i), Reason::kNone) << p.message();
+  ASSERT_EQ(push(10.030), Reason::kNone) << "9 samples lost: 10.021 .. 10.029";
+  EXPECT_EQ(p.lost(0), 9);
+  ASSERT_EQ(push(10.031), Reason::kNone);
+  EXPECT_EQ(state(10.0105), Reason::kNone) << p.message();
+  EXPECT_EQ(sink.n, 1);
+  EXPECT_EQ(state(10.025), Reason::kInputGap) << "bracketed by 10.020 and 10.030";
+  EXPECT_NE(std::strstr(p.message(), "samples lost or late around stamp 10.025"), nullptr) << p.message();
+  EXPECT_EQ(state(10.0305), Reason::kNone) << p.message();
+  EXPECT_EQ(state(10.034), Reason::kNone) << "3 ms after the newest sample: held" << p.message();
+  EXPECT_EQ(state(10.036), Reason::kInputGap) << "5 ms after the newest sample";
+  EXPECT_EQ(sink.n, 3);
+  EXPECT_EQ(p.count(Reason::kInputGap), 2);
+  Oracle o;
+  o.add_link_wrench("hand", kHandWrench);
+  expect_efforts(p.efforts().effort, o.static_efforts(kPose));
+}
+
 // The wait (node: std::chrono::steady_clock) set by hand: deterministic.
 struct FakeClock : jk::SteadyClock {
   double t = 0.0;  // s
@@ -558,7 +631,7 @@ TEST(Pipeline, RateIsTheMedianOfTheFirstIntervalsAndOutputsFlowMeanwhile) {
 }
 
 // Restarts only on a real break: an interval above 10 h. Drops are counted
-// for intervals above 2 h (3 h: 2 missing), and the rate is kept.
+// for intervals above 1.5 h (2 h: 1 missing, 3 h: 2), and the rate is kept.
 TEST(Pipeline, OnlyARealBreakRestartsAndDropsAreCounted) {
   CountingSink sink;
   jk::KineticsPipeline p(arm(), jk::PipelineConfig(), &sink);
@@ -572,18 +645,23 @@ TEST(Pipeline, OnlyARealBreakRestartsAndDropsAreCounted) {
   };
   for (int i = 0; i < 20; i++) ASSERT_EQ(send(i ? 10 : 0), Reason::kNone) << p.message();
   ASSERT_NEAR(p.sample_interval(), 0.01, 1e-12);
+  EXPECT_EQ(send(14), Reason::kNone) << "jitter";
+  EXPECT_EQ(send(6), Reason::kNone) << "jitter";
+  EXPECT_EQ(p.drops(), 0) << "1.4 intervals: no sample missing";
+  EXPECT_EQ(send(20), Reason::kNone) << "2 intervals: 1 missing";
+  EXPECT_EQ(p.drops(), 1);
   EXPECT_EQ(send(30), Reason::kNone) << "3 intervals: not a break";
-  EXPECT_EQ(p.drops(), 2);
+  EXPECT_EQ(p.drops(), 3);
   EXPECT_NEAR(p.efforts().velocity[0], 0.5, 1e-9) << "no restart: the ramp's slope";
   EXPECT_EQ(send(100), Reason::kNone) << "10 intervals: not a break yet";
   EXPECT_EQ(send(10), Reason::kNone);
   EXPECT_EQ(send(150), Reason::kTimingBreak);
   EXPECT_NE(std::strstr(p.message(), "0.150000 s since the previous one (14 missing"), nullptr) << p.message();
-  EXPECT_EQ(p.drops(), 2 + 9 + 14);
+  EXPECT_EQ(p.drops(), 1 + 2 + 9 + 14);
   EXPECT_EQ(p.efforts().velocity[0], 0.0) << "restarted at rest";
   EXPECT_EQ(p.count(Reason::kTimingBreak), 1);
   EXPECT_NEAR(p.sample_interval(), 0.01, 1e-12) << "kept across a break";
-  EXPECT_EQ(sink.n, 24);
+  EXPECT_EQ(sink.n, 27);
 }
 
 // With the low-pass and an estimated rate nothing is published until the rate

@@ -25,7 +25,7 @@
  * median ignores up to 7 bursts or pauses). An interval longer than
  * JK_EST_BREAK_INTERVALS (10) h restarts the chains (JK_EST_TIMING_BREAK: the
  * filters at rest at that sample, zero derivatives unless measured). An
- * interval above 2 h counts round(dt / h) - 1 dropped states. Without
+ * interval above 1.5 h counts round(dt / h) - 1 dropped states. Without
  * low-pass the differentiator takes the actual stamp differences (exact for
  * motion up to quadratic in time, whatever the jitter) and every sample of
  * the warm-up is output. With the low-pass (a fixed-rate Butterworth
@@ -43,7 +43,14 @@
  * candidates: the two that bracket t are interpolated linearly (if both are
  * in the same frame), otherwise the nearest one is taken. No candidate =
  * stale: stale_skip 0 treats the input as no contact, 1 outputs nothing for
- * that state (JK_EST_STALE_WRENCH either way). With wrench_wait > 0 a state
+ * that state (JK_EST_STALE_WRENCH either way). Each input's own interval is
+ * the median of its first JK_EST_RATE_WINDOW intervals after a reset; once
+ * known, two bracketing samples more than 4 of them apart, or a single
+ * candidate farther than that from t, mean samples lost or late (a player
+ * dropping messages, a transport falling behind): JK_EST_INPUT_GAP, nothing
+ * output for that state whatever stale_skip says (a hole in a stream is not
+ * "no contact"). jk_estimator_lost counts the samples missing between
+ * stored ones (intervals above 1.5 of its own). With wrench_wait > 0 a state
  * for which some input has no sample at or after t yet is held (FIFO of
  * JK_EST_HELD_CAPACITY) until every input has one or it has waited
  * wrench_wait since its arrival, on the caller's time `now` and (with
@@ -86,10 +93,10 @@
 extern "C" {
 #endif
 
-#define JK_EST_WRENCH_CAPACITY 512 /* samples kept per wrench input: 0.5 s at 1 kHz */
-#define JK_EST_HELD_CAPACITY 64    /* states waiting for wrenches or a base pose */
-#define JK_EST_RATE_WINDOW 16      /* intervals whose median is h (estimated rate) */
-#define JK_EST_BREAK_INTERVALS 10  /* a longer interval (in h) restarts the chains */
+#define JK_EST_WRENCH_CAPACITY 8192 /* samples kept per input: 0.8 s of a 10 kHz force plate */
+#define JK_EST_HELD_CAPACITY 64     /* states waiting for wrenches or a base pose */
+#define JK_EST_RATE_WINDOW 16       /* intervals whose median is h (estimated rate) */
+#define JK_EST_BREAK_INTERVALS 10   /* a longer interval (in h) restarts the chains */
 
 /* Why an input was not used, or what happened to the stream. The calls
  * return one of these; the events (CLOCK_JUMP, TIMING_BREAK, HELD_OVERFLOW,
@@ -122,6 +129,7 @@ typedef enum jk_est_reason {
   JK_EST_MIMIC_MISMATCH,  /* a mimic joint's position is not mult * master + offset */
   JK_EST_STALE_DEVICE,    /* the device efforts had no sample within device_max_age */
   JK_EST_NO_DEVICE,       /* device efforts pushed, but none configured (or NULL) */
+  JK_EST_INPUT_GAP,       /* an input's samples around the stamp were lost: nothing output */
   JK_EST_REASON_COUNT
 } jk_est_reason;
 
@@ -295,6 +303,7 @@ long jk_estimator_count(const jk_estimator *e, int reason);
 long jk_estimator_outputs(const jk_estimator *e);                  /* outputs delivered */
 long jk_estimator_drops(const jk_estimator *e);                    /* states missing in gaps */
 long jk_estimator_stale(const jk_estimator *e, int input);         /* stale alignments */
+long jk_estimator_lost(const jk_estimator *e, int input);          /* samples lost in its stream */
 long jk_estimator_device_stale(const jk_estimator *e);             /* stale device alignments */
 int jk_estimator_held(const jk_estimator *e);                      /* states held now */
 int jk_estimator_wrench_samples(const jk_estimator *e, int input); /* kept now */

@@ -32,6 +32,11 @@ typedef struct {
   double *val;    /* (JK_EST_WRENCH_CAPACITY x width) */
   int head, size; /* newest at head - 1 */
   double max_age; /* s, resolved (> 0) */
+  /* the input's own interval: the median of its first JK_EST_RATE_WINDOW
+   * intervals after each reset (0 until known), for finding lost samples */
+  double h, intervals[JK_EST_RATE_WINDOW];
+  int nintervals;
+  long lost; /* samples missing between stored ones (intervals above 1.5 h) */
   long stale;
   int stale_reason;
   const char *stale_zero; /* what stale_skip 0 does, for the message */
@@ -132,6 +137,7 @@ const char *jk_est_reason_name(int reason) {
     case JK_EST_MIMIC_MISMATCH: return "mimic mismatch";
     case JK_EST_STALE_DEVICE: return "stale device effort";
     case JK_EST_NO_DEVICE: return "no device input";
+    case JK_EST_INPUT_GAP: return "input gap";
     default: return "unknown reason";
   }
 }
@@ -456,8 +462,14 @@ void jk_estimator_set_measured(jk_estimator *e, const unsigned char *measured) {
 
 void jk_estimator_reset(jk_estimator *e) {
   e->held_head = e->held_size = 0;
-  for (int i = 0; i < e->nw; i++) e->in[i].s.head = e->in[i].s.size = 0;
-  e->dev.head = e->dev.size = 0;
+  /* a new stream, perhaps at another rate: each input's interval estimated again */
+  for (int i = 0; i < e->nw; i++) {
+    est_stream *s = &e->in[i].s;
+    s->head = s->size = s->nintervals = 0;
+    s->h = 0.0;
+  }
+  e->dev.head = e->dev.size = e->dev.nintervals = 0;
+  e->dev.h = 0.0;
   e->have_last = 0;
   restart(e);
   /* a new stream, perhaps at another rate: estimate again */
@@ -532,10 +544,10 @@ static void step_chains(jk_estimator *e, double dt, const double *q, const doubl
   jk_mimic_v(m, e->qdd);
 }
 
-static int estimate_rate(jk_estimator *e) {
-  /* median of the first JK_EST_RATE_WINDOW intervals (even count: the middle two) */
+/* the median of JK_EST_RATE_WINDOW intervals (even count: the middle two) */
+static double median_interval(const double intervals[JK_EST_RATE_WINDOW]) {
   double v[JK_EST_RATE_WINDOW];
-  memcpy(v, e->intervals, sizeof v);
+  memcpy(v, intervals, sizeof v);
   for (int i = 1; i < JK_EST_RATE_WINDOW; i++)
     for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
       double x = v[j];
@@ -543,7 +555,11 @@ static int estimate_rate(jk_estimator *e) {
       v[j - 1] = x;
     }
   const int mid = JK_EST_RATE_WINDOW / 2;
-  e->h = 0.5 * (v[mid - 1] + v[mid]);
+  return 0.5 * (v[mid - 1] + v[mid]);
+}
+
+static int estimate_rate(jk_estimator *e) {
+  e->h = median_interval(e->intervals);
   if (design(e, e->h)) return JK_EST_NONE;
   const double rate = 1.0 / e->h;
   e->h = 0.0;
@@ -561,25 +577,44 @@ static int64_t newest_stamp(const est_stream *s) {
   return s->stamp[(s->head - 1 + JK_EST_WRENCH_CAPACITY) % JK_EST_WRENCH_CAPACITY];
 }
 
+/* Bracketing samples farther apart than this many of the input's intervals
+ * mean samples between them were lost (in transport, or by the source): not
+ * interpolated across; and a single candidate farther than this from the
+ * stamp means the samples nearer to it were lost or are late: not held over
+ * that span. Wide enough for the jitter of sources stamping on receipt; a
+ * plate whose transport drops messages loses them by the dozen. */
+#define GAP_INTERVALS 4.0
+
 /* The stream's value at t into v (width), and the frame it is in (-1: the
  * world, or no frame): the two samples bracketing t interpolated linearly
  * (if in the same frame), else the nearest candidate; 0 if none lies within
- * max_age (stale). */
-static int align(const est_stream *s, int64_t t, double *v, int *link) {
-  /* newest first: a = newest sample at or before t, b = the one after it */
-  int a = -1, b = -1;
-  for (int n = 0; n < s->size; n++) {
-    const int idx = (s->head - 1 - n + 2 * JK_EST_WRENCH_CAPACITY) % JK_EST_WRENCH_CAPACITY;
-    if (s->stamp[idx] <= t) {
-      a = idx;
-      break;
-    }
-    b = idx;
+ * max_age (stale); -1 if the two bracketing t lie more than GAP_INTERVALS
+ * of the input's intervals apart, or the only candidate lies farther than
+ * that from t (samples lost, or late), *gap then the span in s. */
+static int align(const est_stream *s, int64_t t, double *v, int *link, double *gap) {
+  /* a = newest sample at or before t, b = the one after it: a binary search
+   * from the oldest sample (stamps strictly increase towards the newest: see
+   * stream_store), 13 steps for a full ring */
+  const int oldest = (s->head - s->size + JK_EST_WRENCH_CAPACITY) % JK_EST_WRENCH_CAPACITY;
+  int lo = 0, hi = s->size; /* samples [oldest, oldest + lo) are <= t, [hi, size) are > t */
+  while (lo < hi) {
+    const int mid = lo + (hi - lo) / 2;
+    if (s->stamp[(oldest + mid) % JK_EST_WRENCH_CAPACITY] <= t)
+      lo = mid + 1;
+    else
+      hi = mid;
   }
+  int a = lo > 0 ? (oldest + lo - 1) % JK_EST_WRENCH_CAPACITY : -1;
+  const int b = lo < s->size ? (oldest + lo) % JK_EST_WRENCH_CAPACITY : -1;
   const double da = a >= 0 ? seconds(t, s->stamp[a]) : (double)INFINITY;
   const double db = b >= 0 ? seconds(s->stamp[b], t) : (double)INFINITY;
   const int a_ok = da <= s->max_age, b_ok = db <= s->max_age;
   if (!a_ok && !b_ok) return 0;
+  const double span = a_ok && b_ok ? da + db : a_ok ? da : db;
+  if (s->h > 0 && span > GAP_INTERVALS * s->h) {
+    *gap = span;
+    return -1;
+  }
   const int w = s->width;
   if (a_ok && b_ok && (!s->link || s->link[a] == s->link[b])) {
     const double f = da / (da + db);
@@ -599,7 +634,19 @@ static int align(const est_stream *s, int64_t t, double *v, int *link) {
  * else zeros (stale_skip 0). */
 static int stream_at(jk_estimator *e, est_stream *s, int64_t t, double *v, int *event) {
   int link = -1;
-  if (!align(s, t, v, &link)) {
+  double gap = 0.0;
+  const int found = align(s, t, v, &link, &gap);
+  if (found < 0) {
+    /* lost samples are not "no contact" whatever stale_skip says */
+    *event = reject(e, JK_EST_INPUT_GAP,
+                    "%s: samples lost or late around stamp %.9f: a span of %.6f s without one, "
+                    "%.0f of its %.6f s intervals (playback too fast? wrench_wait too short?): "
+                    "nothing published",
+                    s->label, stamp_seconds(t), gap, gap / s->h, s->h);
+    s->filt_ready = 0;
+    return 0;
+  }
+  if (!found) {
     s->stale++;
     *event = reject(e, s->stale_reason, "%s: no sample within max_age %.3f s of stamp %.9f: %s",
                     s->label, s->max_age, stamp_seconds(t),
@@ -715,7 +762,8 @@ static int process(jk_estimator *e, int slot) {
   double dt = 0.0; /* s since the previous sample (exact: integer nanoseconds) */
   if (e->nsamples > 0) {
     dt = seconds(hs->stamp, e->prev_t);
-    const long missing = e->h > 0 && dt > 2.0 * e->h ? lround(dt / e->h) - 1 : 0;
+    /* one state missing makes 2 h: counted (live jitter stays well below 0.5 h) */
+    const long missing = e->h > 0 && dt > 1.5 * e->h ? lround(dt / e->h) - 1 : 0;
     e->drops += missing;
     if (e->h > 0 && dt > JK_EST_BREAK_INTERVALS * e->h) {
       event = reject(e, JK_EST_TIMING_BREAK,
@@ -941,6 +989,12 @@ static int stream_store(jk_estimator *e, est_stream *s, int64_t t, const double 
   if (s->size > 0) {
     const int r = order_check(e, s->label, t, newest_stamp(s));
     if (r != JK_EST_NONE) return r;
+    const double dt = seconds(t, newest_stamp(s));
+    if (s->h > 0 && dt > 1.5 * s->h) s->lost += lround(dt / s->h) - 1;
+    if (s->h == 0) {
+      s->intervals[s->nintervals++] = dt;
+      if (s->nintervals == JK_EST_RATE_WINDOW) s->h = median_interval(s->intervals);
+    }
   }
   s->stamp[s->head] = t;
   if (s->link) s->link[s->head] = link;
@@ -1050,6 +1104,7 @@ long jk_estimator_count(const jk_estimator *e, int reason) {
 long jk_estimator_outputs(const jk_estimator *e) { return e->outputs; }
 long jk_estimator_drops(const jk_estimator *e) { return e->drops; }
 long jk_estimator_stale(const jk_estimator *e, int input) { return e->in[input].s.stale; }
+long jk_estimator_lost(const jk_estimator *e, int input) { return e->in[input].s.lost; }
 long jk_estimator_device_stale(const jk_estimator *e) { return e->dev.stale; }
 int jk_estimator_held(const jk_estimator *e) { return e->held_size; }
 int jk_estimator_wrench_samples(const jk_estimator *e, int input) { return e->in[input].s.size; }

@@ -11,9 +11,13 @@ namespace jk {
 
 namespace {
 
-// 1 s of 1 kHz input may queue while the callback thread is held up (a burst
-// from a bag, a scheduling hiccup) before roscpp drops the oldest.
+// Outputs: 1 s of 1 kHz may queue per subscriber before roscpp drops the oldest.
 constexpr uint32_t kQueue = 1000;
+// Inputs: what may queue while the callback thread is held up (a burst from a
+// bag, a scheduling hiccup) before roscpp drops the oldest, silently: 0.2 s of
+// a 10 kHz force plate played at 5x (50 kHz), 2 s of 5 kHz joint states. At
+// most a few MB, and only while the node is behind.
+constexpr uint32_t kInputQueue = 10000;
 
 std::string read_robot_description(const ros::NodeHandle &nh) {
   std::string key, xml;
@@ -169,15 +173,16 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh, Host host)
   }
 
   const auto hints = ros::TransportHints().tcpNoDelay();
-  js_sub_ = nh_.subscribe("joint_states", kQueue, &KineticsNode::joint_state_cb, this, hints);
+  js_sub_ = nh_.subscribe("joint_states", kInputQueue, &KineticsNode::joint_state_cb, this, hints);
   wrench_count_.assign(cfg_.wrenches.size(), 0);
+  wrench_total_.assign(cfg_.wrenches.size(), 0);
   for (size_t i = 0; i < cfg_.wrenches.size(); i++)
     wrench_subs_.push_back(nh_.subscribe<geometry_msgs::WrenchStamped>(
-        cfg_.wrenches[i].topic, kQueue,
+        cfg_.wrenches[i].topic, kInputQueue,
         [this, i](const geometry_msgs::WrenchStamped::ConstPtr &m) { wrench_cb(static_cast<int>(i), m); },
         ros::VoidConstPtr(), hints));
   if (cfg_.device == DeviceSource::kTopic)
-    device_sub_ = nh_.subscribe("device_efforts", kQueue, &KineticsNode::device_cb, this, hints);
+    device_sub_ = nh_.subscribe("device_efforts", kInputQueue, &KineticsNode::device_cb, this, hints);
 
   updater_.setHardwareID("none");
   updater_.add("kinetics", this, &KineticsNode::diagnose);
@@ -281,18 +286,21 @@ void KineticsNode::report(Reason r) {
 void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) {
   cb_start_ = Clock::now();
   js_count_++;
+  js_total_++;
   report(pipeline_->on_joint_state(*msg, ros::Time::now()));
 }
 
 void KineticsNode::device_cb(const sensor_msgs::JointState::ConstPtr &msg) {
   cb_start_ = Clock::now();
   device_count_++;
+  device_total_++;
   report(pipeline_->on_device(*msg, ros::Time::now()));
 }
 
 void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::ConstPtr &msg) {
   cb_start_ = Clock::now();
   wrench_count_[input]++;
+  wrench_total_[input]++;
   const ros::Time now = ros::Time::now();
   if (pipeline_->is_link(msg->header.frame_id) || msg->header.frame_id.empty()) {
     report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));
@@ -389,7 +397,13 @@ void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
       ROS_WARN("joint_kinetics_node: no valid joint state received yet");
     updater_.force_update();  // the ERROR now, not at the next diagnostics period
   }
-  updater_.update();
+  // the period in ROS time, and at least as often in steady time: ROS time
+  // stands still when a bag has been played or the simulator pauses, and the
+  // final counts must still be reported
+  if (std::chrono::duration<double>(Clock::now() - last_diag_).count() >= updater_.getPeriod())
+    updater_.force_update();
+  else
+    updater_.update();
 }
 
 void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
@@ -406,9 +420,22 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
   long stale = 0;
   for (size_t i = 0; i < cfg_.wrenches.size(); i++) stale += p.stale(static_cast<int>(i));
   stale += p.device_stale();
+  // joint states that got no output for want of input: missing from the
+  // stream (stamp gaps; roscpp or a player dropped them), skipped for a
+  // stale input, for samples of an input lost around their stamp, or for
+  // the base pose missing on tf
+  const long lost = p.drops() + (cfg_.stale_skip ? stale : 0) + p.count(Reason::kInputGap) +
+                    p.count(Reason::kNoBasePose);
   if (master_reported_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                  "the ROS master restarted: not registered with the new one (restart the node)");
+  // before the watchdog: the loss is what a bag played too fast leaves,
+  // and the watchdog trips once it has ended
+  else if (lost > lost_at_diag_)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR,
+                  "%ld joint states got no output since the last report (%ld in all): input lost or stale "
+                  "(bag playback too fast? offline, jk_analyze --bag reads every message)",
+                  lost - lost_at_diag_, lost);
   else if (tripped_)
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "no valid joint state for more than %.3f s",
                   watchdog_timeout_);
@@ -425,18 +452,24 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "publishing");
   stat.add("watchdog", tripped_ ? "tripped" : "ok");
   stat.addf("joint_states rate (Hz)", "%.1f", span > 0 ? js_count_ / span : 0.0);
+  stat.add("joint_states received (total)", js_total_);
   for (size_t i = 0; i < cfg_.wrenches.size(); i++) {
     stat.addf(cfg_.wrenches[i].topic + " rate (Hz)", "%.1f", span > 0 ? wrench_count_[i] / span : 0.0);
+    stat.add(cfg_.wrenches[i].topic + " received (total)", wrench_total_[i]);
+    stat.add(cfg_.wrenches[i].topic + " lost samples (total)", p.lost(static_cast<int>(i)));
     stat.add(cfg_.wrenches[i].topic + " stale samples (total)", p.stale(static_cast<int>(i)));
     wrench_count_[i] = 0;
   }
-  if (cfg_.device == DeviceSource::kTopic)
+  if (cfg_.device == DeviceSource::kTopic) {
     stat.addf("device_efforts rate (Hz)", "%.1f", span > 0 ? device_count_ / span : 0.0);
+    stat.add("device_efforts received (total)", device_total_);
+  }
   if (p.has_device()) stat.add("device stale samples (total)", p.device_stale());
   device_count_ = 0;
   stat.addf("output rate (Hz)", "%.1f", span > 0 ? (p.outputs() - outputs_at_diag_) / span : 0.0);
   stat.add("outputs (total)", p.outputs());
   stat.add("dropped joint states (total)", p.drops());
+  stat.add("lost joint states (total)", lost);
   stat.add("rejected messages (total)", rejected);
   if (p.moving_base())
     stat.add("base pose rejections (total)", p.count(Reason::kNoBasePose) + p.count(Reason::kBadBasePose));
@@ -456,6 +489,7 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
   js_count_ = 0;
   rejected_at_diag_ = rejected;
   stale_at_diag_ = stale;
+  lost_at_diag_ = lost;
   outputs_at_diag_ = p.outputs();
   compute_sum_ = compute_max_ = 0;
   compute_n_ = 0;

@@ -91,9 +91,9 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   // watchdog and statistics (since the last diagnostics update unless "total")
   Clock::time_point start_, last_output_, cb_start_, last_diag_;
   bool tripped_ = false;
-  long js_count_ = 0, outputs_at_diag_ = 0, rejected_at_diag_ = 0, stale_at_diag_ = 0;
-  std::vector<long> wrench_count_;
-  long device_count_ = 0;
+  long js_count_ = 0, outputs_at_diag_ = 0, rejected_at_diag_ = 0, stale_at_diag_ = 0, lost_at_diag_ = 0;
+  std::vector<long> wrench_count_, wrench_total_;
+  long device_count_ = 0, js_total_ = 0, device_total_ = 0;
   double compute_sum_ = 0, compute_max_ = 0;  // s
   long compute_n_ = 0;
   // compute times since the start, by upper bound kComputeBins[b] (us; the

@@ -118,6 +118,7 @@ enum class Reason {
   kMimicMismatch = JK_EST_MIMIC_MISMATCH,    // a mimic joint's position is not multiplier * master + offset
   kStaleDevice = JK_EST_STALE_DEVICE,        // no device effort sample within device_max_age (stale_skip as wrenches)
   kNoDevice = JK_EST_NO_DEVICE,              // device efforts given, but no device configured
+  kInputGap = JK_EST_INPUT_GAP,              // an input's samples around the stamp were lost: not interpolated across
   kCount = JK_EST_REASON_COUNT
 };
 const char *reason_name(Reason r);
@@ -218,6 +219,9 @@ class KineticsPipeline {
   long outputs() const { return jk_estimator_outputs(est_); }
   long drops() const { return jk_estimator_drops(est_); }  // joint states missing in timing breaks
   long stale(int input) const { return jk_estimator_stale(est_, input); }
+  // samples missing from input's stream: intervals above 1.5 of its own
+  // (the median of its first kRateWindow), round(dt / interval) - 1 each
+  long lost(int input) const { return jk_estimator_lost(est_, input); }
   long device_stale() const { return jk_estimator_device_stale(est_); }
   bool has_device() const { return cfg_.device != DeviceSource::kNone; }
   // the joints the device drives (model order)

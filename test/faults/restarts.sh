@@ -31,48 +31,20 @@
 # "restarts: N passed, M failed"; exit status 1 if any failed.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
-src=$PWD
-devel=$(cd "$1" && pwd) || exit 1
-results=$2
-logs=$results/faults
+# shellcheck source=test/faults/fault_env.sh
+source test/faults/fault_env.sh
+fault_env faults "$1" "$2"
 bin=$devel/lib/joint_kinetics
 checks=(joint_state_publisher wrench_publisher master_exit master_keep loop_playback)
-export PATH=/usr/bin:$PATH
-set +u
-# shellcheck disable=SC1091
-source "$devel/setup.bash"
-set -u
-rm -rf "$logs"
-mkdir -p "$logs"
-port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-export ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1 ROS_LOG_DIR=$logs ROS_HOME=$logs
-export ROSCONSOLE_STDOUT_LINE_BUFFERED=1 PYTHONUNBUFFERED=1
-unset ROS_HOSTNAME
-fail() { echo "restarts: $*" >&2; exit 1; }
-# shellcheck source=scripts/private_master.sh
-source scripts/private_master.sh
-
-junit() {  # CHECK pass|fail MESSAGE
-  /usr/bin/python3 - "$results/faults_$1.xml" "$@" <<'PY'
-import sys
-from xml.sax.saxutils import escape, quoteattr
-path, name, status, message = sys.argv[1:5]
-body = "" if status == "pass" else "<failure message=%s>%s</failure>" % (quoteattr(message), escape(message))
-with open(path, "w") as f:
-    f.write('<?xml version="1.0" encoding="UTF-8"?>\n<testsuite name="faults" tests="1" failures="%d">\n'
-            '  <testcase classname="faults" name=%s>%s</testcase>\n</testsuite>\n'
-            % (status != "pass", quoteattr(name), body))
-PY
-}
-for c in "${checks[@]}"; do junit "$c" fail "not reached"; done
+for c in "${checks[@]}"; do junit "$results/faults_$c.xml" faults "$c" fail "not reached"; done
 passed=0 failed=0
 report() {  # CHECK STATUS MESSAGE
   if [ "$2" = 0 ]; then
-    junit "$1" pass "$3"
+    junit "$results/faults_$1.xml" faults "$1" pass "$3"
     passed=$((passed + 1))
     echo "restarts $1: ok: $3"
   else
-    junit "$1" fail "$3"
+    junit "$results/faults_$1.xml" faults "$1" fail "$3"
     failed=$((failed + 1))
     echo "restarts $1: FAILED: $3"
   fi

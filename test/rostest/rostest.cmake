@@ -106,3 +106,9 @@ jk_rostest(round_trip_bag)  # the same through data/leg3_sim.bag and launch/play
 add_test(NAME faults_restarts
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/faults/restarts.sh ${CATKIN_DEVEL_PREFIX} ${CMAKE_BINARY_DIR}/test_results)
 set_tests_properties(faults_restarts PROPERTIES TIMEOUT 240)
+
+# bag playback faster than the node can follow (issue 10 section 4): every
+# joint state answered or its loss flagged, what is answered right
+add_test(NAME faults_fast_playback
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/faults/fast_playback.sh ${CATKIN_DEVEL_PREFIX} ${CMAKE_BINARY_DIR}/test_results)
+set_tests_properties(faults_fast_playback PROPERTIES TIMEOUT 120)

@@ -27,8 +27,10 @@
 //      used; measured 7e-16 here (test_kinetics_pipeline_base: below 3e-14
 //      on other states of this model), 1e-11 as there.
 //   3. No pose: 5 joint states with no transform on /tf (later than the last
-//      one: tf would have to extrapolate). Each waits wrench_wait and is
-//      rejected; /diagnostics counts exactly 5 more "no base pose". (The
+//      one: tf would have to extrapolate), as when the mocap system stops.
+//      Each waits wrench_wait and is rejected; /diagnostics counts exactly 5
+//      more "no base pose", at ERROR ("... got no output"), with as many
+//      more "lost joint states (total)". (The
 //      watchdog would drop held joint states uncounted: a few good samples
 //      come first, so that it has not been idle.)
 //   4. Recovery: the stream resumes with poses; nothing was ever published
@@ -298,6 +300,11 @@ TEST_F(MovingBase, ResidualAndEffortsFromTfPoseAndNoPoseRejected) {
   const diagnostic_msgs::DiagnosticArray last = diag.messages().back();
   EXPECT_EQ(no_pose_count(last), before + kMissing);
   EXPECT_EQ(std::atol(jkr::status_value(*jkr::kinetics_status(last), "base pose rejections (total)").c_str()),
+            before + kMissing);
+  EXPECT_EQ(jkr::kinetics_status(last)->level, diagnostic_msgs::DiagnosticStatus::ERROR);
+  EXPECT_NE(jkr::kinetics_status(last)->message.find("got no output"), std::string::npos)
+      << jkr::kinetics_status(last)->message;
+  EXPECT_GE(std::atol(jkr::status_value(*jkr::kinetics_status(last), "lost joint states (total)").c_str()),
             before + kMissing);
   // the warning's text, as /diagnostics reports the last problem
   const std::string problem = jkr::status_value(*jkr::kinetics_status(last), "last problem");

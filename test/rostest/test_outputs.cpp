@@ -344,7 +344,9 @@ TEST_F(Outputs, EveryTopicPublishedWithSaneContent) {
     for (const char *key : {"joint_states rate (Hz)", "hand_wrench rate (Hz)", "output rate (Hz)",
                             "outputs (total)", "dropped joint states (total)", "rejected messages (total)",
                             "hand_wrench stale samples (total)", "compute time mean (us)", "compute time max (us)",
-                            "sample interval (s)", "filter delay (s)"})
+                            "sample interval (s)", "filter delay (s)", "joint_states received (total)",
+                            "hand_wrench received (total)", "hand_wrench lost samples (total)",
+                            "lost joint states (total)"})
       EXPECT_TRUE(std::isfinite(value(*s, key)) && value(*s, key) >= 0) << "/diagnostics key '" << key << "'";
     EXPECT_EQ(value(*s, "sample interval (s)"), kStep);
     EXPECT_EQ(value(*s, "filter delay (s)"), 0.0);

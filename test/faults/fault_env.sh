@@ -1,0 +1,43 @@
+# shellcheck shell=bash
+# Sourced by the fault checks (restarts.sh, fast_playback.sh) from the source
+# tree. fault_env NAME DEVEL RESULTS_DIR: Debian's python3 first, DEVEL's
+# setup, logs in RESULTS_DIR/NAME/ (emptied; $logs), a free port ($port) for
+# a private master reached over loopback (scripts/private_master.sh), and
+# fail MESSAGE. Sets src, devel, results, logs, port.
+# shellcheck disable=SC2034  # src, logs, port: for the callers
+fault_env() {
+  src=$PWD
+  devel=$(cd "$2" && pwd) || exit 1
+  results=$3
+  logs=$results/$1
+  fault_name=$1
+  export PATH=/usr/bin:$PATH
+  set +u
+  # shellcheck disable=SC1091
+  source "$devel/setup.bash"
+  set -u
+  rm -rf "$logs"
+  mkdir -p "$logs"
+  port=$(/usr/bin/python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+  export ROS_MASTER_URI=http://127.0.0.1:$port ROS_IP=127.0.0.1 ROS_LOG_DIR=$logs ROS_HOME=$logs
+  export ROSCONSOLE_STDOUT_LINE_BUFFERED=1 PYTHONUNBUFFERED=1
+  unset ROS_HOSTNAME
+  # shellcheck source=scripts/private_master.sh
+  source scripts/private_master.sh
+}
+
+fail() { echo "$fault_name: $*" >&2; exit 1; }
+
+# junit FILE SUITE CASE pass|fail MESSAGE: FILE holds one JUnit XML test case
+junit() {
+  /usr/bin/python3 - "$@" <<'PY'
+import sys
+from xml.sax.saxutils import escape, quoteattr
+path, suite, name, status, message = sys.argv[1:6]
+body = "" if status == "pass" else "<failure message=%s>%s</failure>" % (quoteattr(message), escape(message))
+with open(path, "w") as f:
+    f.write('<?xml version="1.0" encoding="UTF-8"?>\n<testsuite name=%s tests="1" failures="%d">\n'
+            '  <testcase classname="faults" name=%s>%s</testcase>\n</testsuite>\n'
+            % (quoteattr(suite), status != "pass", quoteattr(name), body))
+PY
+}
