@@ -19,7 +19,7 @@
   <arg name="rviz" default="$(eval optenv('DISPLAY', '') != '')" doc="start rviz (default: when DISPLAY is set)"/>
   <arg name="record" default="" doc="if set: bag file recording the node's outputs and the truth"/>
   <arg name="truth" default="$(eval record != '')" doc="also play /true_efforts (needs a subscriber: see the player)"/>
-  <arg name="required" default="true" doc="end the launch when the bag has been played (false: keep the node running)"/>
+  <arg name="required" default="true" doc="end the launch when the bag has been played (false: keep the node and the player running, so that all the player queued is delivered)"/>
   <arg name="topics" default="/joint_states /force_plate/wrench /tf_static" doc="the bag's input topics to play"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -35,9 +35,14 @@
        played topic has a subscriber (the node is the only one of
        force_plate/wrench unless rviz shows it; -d 2 covers the node's
        joint_states connection when robot_state_publisher's came first).
-       Hence /true_efforts only when something listens to it. -->
+       Hence /true_efforts only when something listens to it.
+       Played faster than the node follows, the player queues for it (up
+       to 10000 messages per topic, 0.2 s of a 10 kHz plate at 5x) and drops
+       that queue when it ends: with required:=false it stays alive after
+       the bag (keep-alive) until stopped, so everything queued arrives
+       (not with loop: rosbag play 1.15's keep-alive would end the loop). -->
   <node name="player" pkg="rosbag" type="play" required="$(arg required)"
-        args="$(eval '--clock -d 2 --wait-for-subscribers --queue 10000 -r %s %s %s --topics %s %s' % (rate, '--loop' if loop else '', bag, topics, '/true_efforts' if truth else ''))"/>
+        args="$(eval '--clock -d 2 --wait-for-subscribers --queue 10000 -r %s %s %s %s --topics %s %s' % (rate, '--loop' if loop else '', '' if required or loop else '--keep-alive', bag, topics, '/true_efforts' if truth else ''))"/>
   <node if="$(eval record != '')" name="recorder" pkg="rosbag" type="record"
         args="-O $(arg record) /joint_efforts /joint_powers /true_efforts /diagnostics"/>
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find joint_kinetics)/config/demo.rviz"/>

@@ -375,6 +375,13 @@ TEST(Pipeline, HeldQueueAndWrenchRingAreBounded) {
   }
   EXPECT_EQ(p.held(), 0);  // every held joint state now has its wrench
   EXPECT_EQ(sink.n, cap + extra);
+  // held joint states a restart drops never get an output: counted as dropped
+  EXPECT_EQ(p.drops(), 0);
+  for (int i = 0; i < 3; i++) p.on_joint_state(joint_state(3.0 + 0.001 * i, kPose), ros::Time(3.0 + 0.001 * i));
+  EXPECT_EQ(p.held(), 3);
+  p.reset();
+  EXPECT_EQ(p.drops(), 3);
+  EXPECT_EQ(sink.n, cap + extra);
 }
 
 // A 10 kHz plate whose ring has wrapped (1.5 rings sent), and joint states

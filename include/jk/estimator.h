@@ -294,14 +294,15 @@ int jk_estimator_note(jk_estimator *e, int reason, const char *fmt, ...)
     ;
 
 /* Drops every held sample and history; the next state starts afresh (and,
- * with an estimated rate, estimates it again). */
+ * with an estimated rate, estimates it again). Held states dropped count as
+ * dropped (jk_estimator_drops): they never get an output. */
 void jk_estimator_reset(jk_estimator *e);
 
 /* The last message of a non-NONE reason ("" before any). */
 const char *jk_estimator_message(const jk_estimator *e);
 long jk_estimator_count(const jk_estimator *e, int reason);
 long jk_estimator_outputs(const jk_estimator *e);                  /* outputs delivered */
-long jk_estimator_drops(const jk_estimator *e);                    /* states missing in gaps */
+long jk_estimator_drops(const jk_estimator *e);                    /* states missing or reset */
 long jk_estimator_stale(const jk_estimator *e, int input);         /* stale alignments */
 long jk_estimator_lost(const jk_estimator *e, int input);          /* samples lost in its stream */
 long jk_estimator_device_stale(const jk_estimator *e);             /* stale device alignments */

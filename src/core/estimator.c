@@ -461,6 +461,7 @@ void jk_estimator_set_measured(jk_estimator *e, const unsigned char *measured) {
 }
 
 void jk_estimator_reset(jk_estimator *e) {
+  e->drops += e->held_size; /* never output */
   e->held_head = e->held_size = 0;
   /* a new stream, perhaps at another rate: each input's interval estimated again */
   for (int i = 0; i < e->nw; i++) {

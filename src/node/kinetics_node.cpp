@@ -287,6 +287,17 @@ void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) 
   cb_start_ = Clock::now();
   js_count_++;
   js_total_++;
+  if (reset_pending_) {
+    reset_pending_ = false;
+    // after the watchdog: a stream that was held up (a stalled player or
+    // transport) goes on where its last output was, its stamps continuing,
+    // so that its derivatives stay right; anything else (a new stream, or
+    // one that sent only invalid joint states meanwhile) starts afresh (at
+    // rest, the rate estimated again)
+    const double h = pipeline_->sample_interval();
+    const double dt = seconds_between(msg->header.stamp, last_output_stamp_);
+    if (!(h > 0 && dt > 0 && dt <= KineticsPipeline::kBreakIntervals * h)) pipeline_->reset();
+  }
   report(pipeline_->on_joint_state(*msg, ros::Time::now()));
 }
 
@@ -369,6 +380,7 @@ void KineticsNode::on_output() {
   if (tripped_) ROS_INFO("joint_kinetics_node: joint states valid again, publishing");
   tripped_ = false;
   last_output_ = now;
+  last_output_stamp_ = pipeline_->efforts().header.stamp + ros::Duration(pipeline_->delay_seconds());
   // as shared pointers: receivers in this process (a nodelet manager) get
   // them without serialisation (message_pool.h)
   const KineticsPipeline &p = *pipeline_;
@@ -389,8 +401,8 @@ void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
   const double idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
   if (!tripped_ && idle > watchdog_timeout_) {
     tripped_ = true;
-    // restart from scratch when input resumes: no filter state across the gap
-    pipeline_->reset();
+    // decided when input resumes (joint_state_cb): a new stream restarts
+    reset_pending_ = true;
     if (pipeline_->outputs() > 0)
       ROS_ERROR("joint_kinetics_node: no valid joint state for %.3f s: stopped publishing", idle);
     else

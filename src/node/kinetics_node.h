@@ -91,6 +91,8 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   // watchdog and statistics (since the last diagnostics update unless "total")
   Clock::time_point start_, last_output_, cb_start_, last_diag_;
   bool tripped_ = false;
+  bool reset_pending_ = false;  // the watchdog tripped: restart unless the stream goes on
+  ros::Time last_output_stamp_; // of the joint state of the last output
   long js_count_ = 0, outputs_at_diag_ = 0, rejected_at_diag_ = 0, stale_at_diag_ = 0, lost_at_diag_ = 0;
   std::vector<long> wrench_count_, wrench_total_;
   long device_count_ = 0, js_total_ = 0, device_total_ = 0;

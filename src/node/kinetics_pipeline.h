@@ -217,7 +217,8 @@ class KineticsPipeline {
   const char *message() const { return jk_estimator_message(est_); }
   long count(Reason r) const { return jk_estimator_count(est_, static_cast<int>(r)); }
   long outputs() const { return jk_estimator_outputs(est_); }
-  long drops() const { return jk_estimator_drops(est_); }  // joint states missing in timing breaks
+  // joint states missing in stamp gaps, or held and dropped by a reset
+  long drops() const { return jk_estimator_drops(est_); }
   long stale(int input) const { return jk_estimator_stale(est_, input); }
   // samples missing from input's stream: intervals above 1.5 of its own
   // (the median of its first kRateWindow), round(dt / interval) - 1 each

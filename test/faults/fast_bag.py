@@ -12,6 +12,10 @@
         the 1 kHz plate, and the simulator's truth stays the truth), and
         /tf_static. Ordered by stamp, wrench before joint state (the player
         publishes in this order); uncompressed (no chunk decompression stalls).
+    fast_bag.py wait PLAYED.bag TIMEOUT
+        Waits (at most TIMEOUT s) until the node's /diagnostics say it has
+        received every joint state of PLAYED.bag, or its count has stood
+        still for 3 s; prints "the node received J of N joint states".
     fast_bag.py score PLAYED.bag OUTPUTS.bag [REFERENCE.bag]
         OUTPUTS.bag holds the node's /joint_efforts and /diagnostics of a
         playback of PLAYED.bag (REFERENCE.bag: those of another playback, at
@@ -32,6 +36,7 @@
 """
 import math
 import sys
+import time
 
 import rosbag
 import rospy
@@ -124,9 +129,39 @@ def score(played, outputs, reference=None):
              100 * dev / peak, len(common)))
 
 
+def wait(played, timeout):
+    """Returns once the node has received every joint state of PLAYED.bag, or
+    its count has stood still for 3 s (steady clock: ROS time stands still
+    once the bag is over), or after TIMEOUT s."""
+    import rospy
+    from diagnostic_msgs.msg import DiagnosticArray
+
+    with rosbag.Bag(played) as bag:
+        n = bag.get_message_count(topic_filters=["/joint_states"])
+    seen = {"count": -1, "since": time.monotonic()}
+
+    def on_diag(m):
+        for st in m.status:
+            if st.name.endswith(": kinetics"):
+                c = int({v.key: v.value for v in st.values}.get("joint_states received (total)", 0))
+                if c != seen["count"]:
+                    seen["count"], seen["since"] = c, time.monotonic()
+
+    rospy.init_node("fast_bag_wait", anonymous=True, disable_signals=True)
+    rospy.Subscriber("/diagnostics", DiagnosticArray, on_diag)
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        if seen["count"] == n or (seen["count"] > 0 and time.monotonic() - seen["since"] > 3.0):
+            break
+        time.sleep(0.1)
+    print("the node received %d of %d joint states" % (max(seen["count"], 0), n))
+
+
 if __name__ == "__main__":
     if len(sys.argv) == 4 and sys.argv[1] == "make":
         make(sys.argv[2], sys.argv[3])
+    elif len(sys.argv) == 4 and sys.argv[1] == "wait":
+        wait(sys.argv[2], float(sys.argv[3]))
     elif len(sys.argv) in (4, 5) and sys.argv[1] == "score":
         score(*sys.argv[2:])
     else:

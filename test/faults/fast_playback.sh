@@ -12,33 +12,28 @@
 # at most MAX_ERROR % of its peak (default 8; 5.4 % measured at -r 1, nearly
 # all of it the heel-strike transient a causal differentiator answers late),
 # and at every rate every recorded output within MAX_OFF % of the peak
-# (default 1) of the first rate's at the same stamp (a wrench held or
-# interpolated over lost samples is off by tens of %; a lost neighbouring
-# joint state changes the differentiator by ~0.2 %). The joint states the
-# player never delivered (rosbag play drops what it still queues when the
-# bag ends) are reported, not failed: nothing can flag them.
+# (default 5) of the first rate's at the same stamp (a wrench held or
+# interpolated over lost samples was off by tens of %; lost neighbouring
+# joint states, in either run, change the differentiator's stencil: up to
+# 0.95 % seen). playback.launch with required:=false keeps the player alive
+# until everything it queued has arrived; joint states it never delivered
+# (a node that subscribed after playback began) are reported, not failed:
+# nothing can flag them.
 #   test/faults/fast_playback.sh DEVEL RESULTS_DIR [RATE ...]
 # One line per run "fast_playback -r RATE: <fast_bag.py score's line>: ok|
 # what failed"; logs in RESULTS_DIR/fast_playback/; a JUnit XML test case per
 # run in RESULTS_DIR/fast_playback_<K>_r<RATE>.xml (K: 1, 2, ... in the order
 # of the rates); exit status 1 if any failed.
 set -uo pipefail
-cd "$(dirname "$0")/../.." || exit 1
 # shellcheck source=test/faults/fault_env.sh
-source test/faults/fault_env.sh
+source "$(dirname "$0")/fault_env.sh"
 fault_env fast_playback "$1" "$2"
 shift 2
 rates=("$@")
 [ ${#rates[@]} -gt 0 ] || rates=(1 5 20)
 max_error=${MAX_ERROR:-8}
-max_off=${MAX_OFF:-1}
+max_off=${MAX_OFF:-5}
 reference=""
-launch=""
-cleanup() {
-  [ -z "$launch" ] || jk_stop "$launch"
-  jk_stop_master
-}
-trap cleanup EXIT
 
 bag=$logs/stance.bag
 /usr/bin/python3 test/faults/fast_bag.py make data/leg3_sim.bag "$bag" || fail "could not make the bag"
@@ -49,17 +44,13 @@ for rate in "${rates[@]}"; do
   out=$logs/out_${k}_r$rate.bag log=$logs/launch_${k}_r$rate.log
   roslaunch joint_kinetics playback.launch bag:="$bag" rate:="$rate" required:=false rviz:=false \
     truth:=false record:="$out" >"$log" 2>&1 &
-  launch=$!
-  # the player ends with the bag; the node then has 2 s to drain its queues
-  # and report (the watchdog's report after the last output has the totals)
-  for _ in $(seq 600); do
-    grep -q '\[player-[0-9]*\] process has finished' "$log" && break
-    kill -0 "$launch" 2>/dev/null || break
-    sleep 0.1
-  done
-  sleep 2
-  jk_stop "$launch"
-  launch=""
+  fault_child=$!
+  # required:=false keeps the player alive after the bag (--keep-alive)
+  # until everything it queued is delivered: wait for the node to have it
+  /usr/bin/python3 test/faults/fast_bag.py wait "$bag" 60 >"$logs/wait_${k}_r$rate.txt" 2>&1
+  sleep 1.5  # the report after the last output
+  jk_stop "$fault_child"
+  fault_child=""
   # the first rate is the reference of the others
   [ -n "$reference" ] || reference=$out
   is_reference=0

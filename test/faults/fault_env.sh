@@ -1,11 +1,14 @@
 # shellcheck shell=bash
-# Sourced by the fault checks (restarts.sh, fast_playback.sh) from the source
-# tree. fault_env NAME DEVEL RESULTS_DIR: Debian's python3 first, DEVEL's
-# setup, logs in RESULTS_DIR/NAME/ (emptied; $logs), a free port ($port) for
-# a private master reached over loopback (scripts/private_master.sh), and
-# fail MESSAGE. Sets src, devel, results, logs, port.
+# Sourced by the fault checks (test/faults/*.sh). fault_env NAME DEVEL
+# RESULTS_DIR: into the source tree, Debian's python3 first, DEVEL's setup,
+# logs in RESULTS_DIR/NAME/ (emptied; $logs), a free port ($port) for a
+# private master reached over loopback (scripts/private_master.sh), fail
+# MESSAGE, and on exit the process $fault_child and the master stopped (a
+# check with more children traps EXIT itself). Sets src, devel, results,
+# logs, port.
 # shellcheck disable=SC2034  # src, logs, port: for the callers
 fault_env() {
+  cd "$(dirname "${BASH_SOURCE[0]}")/../.." || exit 1
   src=$PWD
   devel=$(cd "$2" && pwd) || exit 1
   results=$3
@@ -24,6 +27,13 @@ fault_env() {
   unset ROS_HOSTNAME
   # shellcheck source=scripts/private_master.sh
   source scripts/private_master.sh
+  fault_child=""
+  trap fault_cleanup EXIT
+}
+
+fault_cleanup() {
+  [ -z "$fault_child" ] || jk_stop "$fault_child"
+  jk_stop_master
 }
 
 fail() { echo "$fault_name: $*" >&2; exit 1; }

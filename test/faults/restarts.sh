@@ -30,9 +30,8 @@
 # check not reached stays failed); logs in RESULTS_DIR/faults/. Last line
 # "restarts: N passed, M failed"; exit status 1 if any failed.
 set -uo pipefail
-cd "$(dirname "$0")/../.."
 # shellcheck source=test/faults/fault_env.sh
-source test/faults/fault_env.sh
+source "$(dirname "$0")/fault_env.sh"
 fault_env faults "$1" "$2"
 bin=$devel/lib/joint_kinetics
 checks=(joint_state_publisher wrench_publisher master_exit master_keep loop_playback)

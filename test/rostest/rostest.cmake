@@ -112,3 +112,9 @@ set_tests_properties(faults_restarts PROPERTIES TIMEOUT 240)
 add_test(NAME faults_fast_playback
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/faults/fast_playback.sh ${CATKIN_DEVEL_PREFIX} ${CMAKE_BINARY_DIR}/test_results)
 set_tests_properties(faults_fast_playback PROPERTIES TIMEOUT 120)
+
+# robot_description of 1000 joints, as it is and padded to 50 MB, through
+# the parameter server to the node (~30 s, peak RSS ~1 GB)
+add_test(NAME faults_big_description
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/faults/big_description.sh ${CATKIN_DEVEL_PREFIX} ${CMAKE_BINARY_DIR}/test_results)
+set_tests_properties(faults_big_description PROPERTIES TIMEOUT 180)

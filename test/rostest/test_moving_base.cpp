@@ -30,8 +30,8 @@
 //      one: tf would have to extrapolate), as when the mocap system stops.
 //      Each waits wrench_wait and is rejected; /diagnostics counts exactly 5
 //      more "no base pose", at ERROR ("... got no output"), with as many
-//      more "lost joint states (total)". (The
-//      watchdog would drop held joint states uncounted: a few good samples
+//      more "lost joint states (total)". (The watchdog would drop held
+//      joint states as "dropped", not "no base pose": a few good samples
 //      come first, so that it has not been idle.)
 //   4. Recovery: the stream resumes with poses; nothing was ever published
 //      for a phase-3 stamp, and phase 4 is right again from its fifth sample.
