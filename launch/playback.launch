@@ -1,6 +1,6 @@
 <!-- Joint kinetics of a recorded trial: `rosbag play clock` of a bag with
      joint_states and force-plate wrenches, joint_kinetics_node on sim time,
-     robot_state_publisher for tf, and rviz when a display is there.
+     and rviz with robot_state_publisher when a display is there.
        roslaunch joint_kinetics playback.launch                    (the bundled bag)
        roslaunch joint_kinetics playback.launch bag:=/path/trial.bag model:=/path/model.urdf config:=/path/node.yaml
      Default: data/leg3_sim.bag, recorded from jk_simulator on urdf/leg3.urdf
@@ -24,7 +24,10 @@
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(arg model)"/>
-  <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
+  <!-- for rviz only: the node needs no tf of the model's links, and as a
+       second subscriber of joint_states it would let the player start
+       before the node's joint_states connection is up (below) -->
+  <node if="$(arg rviz)" name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
   <node name="joint_kinetics" pkg="joint_kinetics" type="joint_kinetics_node" output="screen">
     <rosparam command="load" file="$(arg config)"/>
   </node>
@@ -32,9 +35,10 @@
        bag's first samples are lost to it. rosbag play 1.15's -d sleeps once,
        after advertising every topic, counted from the player's own start (not
        the node's); wait-for-subscribers then holds playback until every
-       played topic has a subscriber (the node is the only one of
-       force_plate/wrench unless rviz shows it; -d 2 covers the node's
-       joint_states connection when robot_state_publisher's came first).
+       played topic has a subscriber (without rviz the node is the only one
+       of joint_states and force_plate/wrench; with it, -d 2 covers the
+       node's joint_states connection when robot_state_publisher's came
+       first, if the node is up within 2 s of the player).
        Hence /true_efforts only when something listens to it.
        Played faster than the node follows, the player queues for it (up
        to 10000 messages per topic, 0.2 s of a 10 kHz plate at 5x) and drops

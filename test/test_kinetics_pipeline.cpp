@@ -375,13 +375,21 @@ TEST(Pipeline, HeldQueueAndWrenchRingAreBounded) {
   }
   EXPECT_EQ(p.held(), 0);  // every held joint state now has its wrench
   EXPECT_EQ(sink.n, cap + extra);
-  // held joint states a restart drops never get an output: counted as dropped
-  EXPECT_EQ(p.drops(), 0);
+  // flush: every held joint state released at once, waited or not (stale
+  // here: published with no wrench, as stale_skip is false)
+  for (int i = 0; i < 2; i++) p.on_joint_state(joint_state(2.9 + 0.001 * i, kPose), ros::Time(2.9 + 0.001 * i));
+  EXPECT_EQ(p.held(), 2);
+  EXPECT_EQ(p.flush(), Reason::kStaleWrench) << p.message();
+  EXPECT_EQ(p.held(), 0);
+  EXPECT_EQ(sink.n, cap + extra + 2);
+  // held joint states a restart drops never get an output: counted as
+  // dropped (besides the stamps' gaps so far)
   for (int i = 0; i < 3; i++) p.on_joint_state(joint_state(3.0 + 0.001 * i, kPose), ros::Time(3.0 + 0.001 * i));
   EXPECT_EQ(p.held(), 3);
+  const long dropped = p.drops();
   p.reset();
-  EXPECT_EQ(p.drops(), 3);
-  EXPECT_EQ(sink.n, cap + extra);
+  EXPECT_EQ(p.drops(), dropped + 3);
+  EXPECT_EQ(sink.n, cap + extra + 2);
 }
 
 // A 10 kHz plate whose ring has wrapped (1.5 rings sent), and joint states

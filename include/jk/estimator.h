@@ -279,6 +279,12 @@ int jk_estimator_push_state_device(jk_estimator *e, int64_t now, int64_t steady,
  * one does nothing. Returns the last reason of what it released. */
 int jk_estimator_poll(jk_estimator *e, int64_t now, int64_t steady);
 
+/* Releases every held state now, waited or not (for a caller that knows its
+ * input will not come: a played bag that has ended, a watchdog): each is
+ * output with what has arrived, or withheld and counted as stale. Returns
+ * the last reason of what it released. */
+int jk_estimator_flush(jk_estimator *e);
+
 /* Which mimic joints the states measure: measured[b] for every body b whose
  * joint is a mimic follower (other entries unused); (nbody) or NULL = all.
  * A measured follower's position is checked against its master (within

@@ -1096,6 +1096,15 @@ int jk_estimator_poll(jk_estimator *e, int64_t now, int64_t steady) {
   return release(e, now, steady, 0);
 }
 
+int jk_estimator_flush(jk_estimator *e) {
+  int last = JK_EST_NONE;
+  while (e->held_size > 0) {
+    const int r = release(e, e->last_now, 0, 1);
+    if (r != JK_EST_NONE) last = r;
+  }
+  return last;
+}
+
 /* ---------------------------------------------------------------- queries */
 
 const char *jk_estimator_message(const jk_estimator *e) { return e->msg; }

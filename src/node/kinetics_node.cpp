@@ -398,7 +398,15 @@ void KineticsNode::on_output() {
 }
 
 void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
-  const double idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
+  double idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
+  if (idle > watchdog_timeout_ && pipeline_->held() > 0) {
+    // joint states still waiting for input that has not come all this time
+    // (a played bag that has ended: ROS time stands still, so their wait
+    // never expires): published with what there is, or withheld and counted
+    cb_start_ = Clock::now();
+    report(pipeline_->flush());
+    idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
+  }
   if (!tripped_ && idle > watchdog_timeout_) {
     tripped_ = true;
     // decided when input resumes (joint_state_cb): a new stream restarts

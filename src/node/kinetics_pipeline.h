@@ -209,6 +209,10 @@ class KineticsPipeline {
   // Releases held joint states whose wait has expired at ROS time now and
   // the clock's time (call periodically when wrench_wait > 0).
   void poll(const ros::Time &now);
+  // Releases every held joint state now, waited or not: each is published
+  // with what has arrived, or withheld and counted (stale). Returns the
+  // last reason.
+  Reason flush() { return static_cast<Reason>(jk_estimator_flush(est_)); }
 
   // Drops every held sample and history; the next joint state starts afresh.
   void reset();

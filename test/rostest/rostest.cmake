@@ -114,7 +114,15 @@ add_test(NAME faults_fast_playback
 set_tests_properties(faults_fast_playback PROPERTIES TIMEOUT 120)
 
 # robot_description of 1000 joints, as it is and padded to 50 MB, through
-# the parameter server to the node (~30 s, peak RSS ~1 GB)
+# the parameter server to the node (~30 s, peak RSS ~1 GB); under the
+# sanitizers the unpadded one only (the 50 MB parse is the slow part, and
+# test_rnea's LargeModels already parses 58 MB under them)
+if(JK_SANITIZE)
+  set(jk_big_sizes 0)
+else()
+  set(jk_big_sizes 0 50)
+endif()
 add_test(NAME faults_big_description
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/faults/big_description.sh ${CATKIN_DEVEL_PREFIX} ${CMAKE_BINARY_DIR}/test_results)
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test/faults/big_description.sh ${CATKIN_DEVEL_PREFIX}
+          ${CMAKE_BINARY_DIR}/test_results ${jk_big_sizes})
 set_tests_properties(faults_big_description PROPERTIES TIMEOUT 180)
