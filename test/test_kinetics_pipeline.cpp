@@ -432,9 +432,9 @@ TEST(Pipeline, TenKilohertzPlateAlignedAnywhereInAWrappedRing) {
 }
 
 // Samples lost from a 1 kHz input (its interval the median of its first 16):
-// a joint state whose bracketing pair lies more than 4 intervals apart, or
+// a joint state whose bracketing pair lies more than 10 intervals apart, or
 // whose only candidate lies farther than that, is withheld (kInputGap) even
-// under stale_skip false, where a stale input means no contact; within 4
+// under stale_skip false, where a stale input means no contact; within 10
 // intervals it is answered as before. lost() counts the missing samples.
 TEST(Pipeline, LostWrenchSamplesAreNeverInterpolatedOrHeldOver) {
   CountingSink sink;
@@ -446,19 +446,21 @@ TEST(Pipeline, LostWrenchSamplesAreNeverInterpolatedOrHeldOver) {
     return p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr);
   };
   // received after every wrench (ROS time may not go back)
-  auto state = [&](double t) { return p.on_joint_state(joint_state(t, kPose), ros::Time(10.04)); };
+  auto state = [&](double t) { return p.on_joint_state(joint_state(t, kPose), ros::Time(10.06)); };
   for (int i = 0; i <= 20; i++) ASSERT_EQ(push(10.0 + 0.001 * i), Reason::kNone) << p.message();
-  ASSERT_EQ(push(10.030), Reason::kNone) << "9 samples lost: 10.021 .. 10.029";
-  EXPECT_EQ(p.lost(0), 9);
-  ASSERT_EQ(push(10.031), Reason::kNone);
+  ASSERT_EQ(push(10.029), Reason::kNone) << "8 samples lost: 10.021 .. 10.028";
+  ASSERT_EQ(push(10.045), Reason::kNone) << "15 samples lost: 10.030 .. 10.044";
+  EXPECT_EQ(p.lost(0), 8 + 15);
+  ASSERT_EQ(push(10.046), Reason::kNone);
   EXPECT_EQ(state(10.0105), Reason::kNone) << p.message();
-  EXPECT_EQ(sink.n, 1);
-  EXPECT_EQ(state(10.025), Reason::kInputGap) << "bracketed by 10.020 and 10.030";
-  EXPECT_NE(std::strstr(p.message(), "samples lost or late around stamp 10.025"), nullptr) << p.message();
-  EXPECT_EQ(state(10.0305), Reason::kNone) << p.message();
-  EXPECT_EQ(state(10.034), Reason::kNone) << "3 ms after the newest sample: held" << p.message();
-  EXPECT_EQ(state(10.036), Reason::kInputGap) << "5 ms after the newest sample";
-  EXPECT_EQ(sink.n, 3);
+  EXPECT_EQ(state(10.025), Reason::kNone) << "bracketed by 10.020 and 10.029: 9 intervals" << p.message();
+  EXPECT_EQ(sink.n, 2);
+  EXPECT_EQ(state(10.035), Reason::kInputGap) << "bracketed by 10.029 and 10.045: 16 intervals";
+  EXPECT_NE(std::strstr(p.message(), "samples lost or late around stamp 10.035"), nullptr) << p.message();
+  EXPECT_EQ(state(10.0455), Reason::kNone) << p.message();
+  EXPECT_EQ(state(10.055), Reason::kNone) << "9 ms after the newest sample: held" << p.message();
+  EXPECT_EQ(state(10.057), Reason::kInputGap) << "11 ms after the newest sample";
+  EXPECT_EQ(sink.n, 4);
   EXPECT_EQ(p.count(Reason::kInputGap), 2);
   Oracle o;
   o.add_link_wrench("hand", kHandWrench);

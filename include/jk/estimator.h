@@ -45,7 +45,7 @@
  * stale: stale_skip 0 treats the input as no contact, 1 outputs nothing for
  * that state (JK_EST_STALE_WRENCH either way). Each input's own interval is
  * the median of its first JK_EST_RATE_WINDOW intervals after a reset; once
- * known, two bracketing samples more than 4 of them apart, or a single
+ * known, two bracketing samples more than 10 of them apart, or a single
  * candidate farther than that from t, mean samples lost or late (a player
  * dropping messages, a transport falling behind): JK_EST_INPUT_GAP, nothing
  * output for that state whatever stale_skip says (a hole in a stream is not

@@ -582,9 +582,11 @@ static int64_t newest_stamp(const est_stream *s) {
  * mean samples between them were lost (in transport, or by the source): not
  * interpolated across; and a single candidate farther than this from the
  * stamp means the samples nearer to it were lost or are late: not held over
- * that span. Wide enough for the jitter of sources stamping on receipt; a
- * plate whose transport drops messages loses them by the dozen. */
-#define GAP_INTERVALS 4.0
+ * that span. Wide enough for the jitter of sources stamping on receipt (a
+ * 200 Hz Python publisher on a loaded machine was seen 27 ms apart: 4 was
+ * too tight), the same as a timing break of the joint states; a plate
+ * whose transport drops messages loses them by the dozen. */
+#define GAP_INTERVALS 10.0
 
 /* The stream's value at t into v (width), and the frame it is in (-1: the
  * world, or no frame): the two samples bracketing t interpolated linearly
