@@ -35,6 +35,7 @@ max_error=${MAX_ERROR:-8}
 max_off=${MAX_OFF:-5}
 reference=""
 
+rm -f "$results"/fast_playback_*.xml  # a run with other rates leaves none behind
 bag=$logs/stance.bag
 /usr/bin/python3 test/faults/fast_bag.py make data/leg3_sim.bag "$bag" || fail "could not make the bag"
 jk_start_master "$port" "$logs"
