@@ -8,10 +8,11 @@
 # logs, port.
 # shellcheck disable=SC2034  # src, logs, port: for the callers
 fault_env() {
+  # absolute, from the caller's directory: roslaunch's nodes run elsewhere
+  devel=$(cd "$2" && pwd) || exit 1
+  results=$(mkdir -p "$3" && cd "$3" && pwd) || exit 1
   cd "$(dirname "${BASH_SOURCE[0]}")/../.." || exit 1
   src=$PWD
-  devel=$(cd "$2" && pwd) || exit 1
-  results=$3
   logs=$results/$1
   fault_name=$1
   export PATH=/usr/bin:$PATH
