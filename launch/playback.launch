@@ -1,6 +1,6 @@
 <!-- Joint kinetics of a recorded trial: `rosbag play clock` of a bag with
      joint_states and force-plate wrenches, joint_kinetics_node on sim time,
-     robot_state_publisher for tf, and rviz when a display is there.
+     and rviz with robot_state_publisher when a display is there.
        roslaunch joint_kinetics playback.launch                    (the bundled bag)
        roslaunch joint_kinetics playback.launch bag:=/path/trial.bag model:=/path/model.urdf config:=/path/node.yaml
      Default: data/leg3_sim.bag, recorded from jk_simulator on urdf/leg3.urdf
@@ -19,12 +19,15 @@
   <arg name="rviz" default="$(eval optenv('DISPLAY', '') != '')" doc="start rviz (default: when DISPLAY is set)"/>
   <arg name="record" default="" doc="if set: bag file recording the node's outputs and the truth"/>
   <arg name="truth" default="$(eval record != '')" doc="also play /true_efforts (needs a subscriber: see the player)"/>
-  <arg name="required" default="true" doc="end the launch when the bag has been played (false: keep the node running)"/>
+  <arg name="required" default="true" doc="end the launch when the bag has been played (false: keep the node and the player running, so that all the player queued is delivered)"/>
   <arg name="topics" default="/joint_states /force_plate/wrench /tf_static" doc="the bag's input topics to play"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(arg model)"/>
-  <node name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
+  <!-- for rviz only: the node needs no tf of the model's links, and as a
+       second subscriber of joint_states it would let the player start
+       before the node's joint_states connection is up (below) -->
+  <node if="$(arg rviz)" name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
   <node name="joint_kinetics" pkg="joint_kinetics" type="joint_kinetics_node" output="screen">
     <rosparam command="load" file="$(arg config)"/>
   </node>
@@ -32,13 +35,19 @@
        bag's first samples are lost to it. rosbag play 1.15's -d sleeps once,
        after advertising every topic, counted from the player's own start (not
        the node's); wait-for-subscribers then holds playback until every
-       played topic has a subscriber (the node is the only one of
-       force_plate/wrench unless rviz shows it; -d 2 covers the node's
-       joint_states connection when robot_state_publisher's came first).
-       Hence /true_efforts only when something listens to it. -->
+       played topic has a subscriber (without rviz the node is the only one
+       of joint_states and force_plate/wrench; with it, -d 2 covers the
+       node's joint_states connection when robot_state_publisher's came
+       first, if the node is up within 2 s of the player).
+       Hence /true_efforts only when something listens to it.
+       Played faster than the node follows, the player queues for it (up
+       to 10000 messages per topic, 0.2 s of a 10 kHz plate at 5x) and drops
+       that queue when it ends: with required:=false it stays alive after
+       the bag (keep-alive) until stopped, so everything queued arrives
+       (not with loop: rosbag play 1.15's keep-alive would end the loop). -->
   <node name="player" pkg="rosbag" type="play" required="$(arg required)"
-        args="$(eval '--clock -d 2 --wait-for-subscribers -r %s %s %s --topics %s %s' % (rate, '--loop' if loop else '', bag, topics, '/true_efforts' if truth else ''))"/>
+        args="$(eval '--clock -d 2 --wait-for-subscribers --queue 10000 -r %s %s %s %s --topics %s %s' % (rate, '--loop' if loop else '', '' if required or loop else '--keep-alive', bag, topics, '/true_efforts' if truth else ''))"/>
   <node if="$(eval record != '')" name="recorder" pkg="rosbag" type="record"
-        args="-O $(arg record) /joint_efforts /joint_powers /true_efforts"/>
+        args="-O $(arg record) /joint_efforts /joint_powers /true_efforts /diagnostics"/>
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find joint_kinetics)/config/demo.rviz"/>
 </launch>

@@ -11,9 +11,13 @@ namespace jk {
 
 namespace {
 
-// 1 s of 1 kHz input may queue while the callback thread is held up (a burst
-// from a bag, a scheduling hiccup) before roscpp drops the oldest.
+// Outputs: 1 s of 1 kHz may queue per subscriber before roscpp drops the oldest.
 constexpr uint32_t kQueue = 1000;
+// Inputs: what may queue while the callback thread is held up (a burst from a
+// bag, a scheduling hiccup) before roscpp drops the oldest, silently: 0.2 s of
+// a 10 kHz force plate played at 5x (50 kHz), 2 s of 5 kHz joint states. At
+// most a few MB, and only while the node is behind.
+constexpr uint32_t kInputQueue = 10000;
 
 std::string read_robot_description(const ros::NodeHandle &nh) {
   std::string key, xml;
@@ -169,15 +173,16 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh, Host host)
   }
 
   const auto hints = ros::TransportHints().tcpNoDelay();
-  js_sub_ = nh_.subscribe("joint_states", kQueue, &KineticsNode::joint_state_cb, this, hints);
+  js_sub_ = nh_.subscribe("joint_states", kInputQueue, &KineticsNode::joint_state_cb, this, hints);
   wrench_count_.assign(cfg_.wrenches.size(), 0);
+  wrench_total_.assign(cfg_.wrenches.size(), 0);
   for (size_t i = 0; i < cfg_.wrenches.size(); i++)
     wrench_subs_.push_back(nh_.subscribe<geometry_msgs::WrenchStamped>(
-        cfg_.wrenches[i].topic, kQueue,
+        cfg_.wrenches[i].topic, kInputQueue,
         [this, i](const geometry_msgs::WrenchStamped::ConstPtr &m) { wrench_cb(static_cast<int>(i), m); },
         ros::VoidConstPtr(), hints));
   if (cfg_.device == DeviceSource::kTopic)
-    device_sub_ = nh_.subscribe("device_efforts", kQueue, &KineticsNode::device_cb, this, hints);
+    device_sub_ = nh_.subscribe("device_efforts", kInputQueue, &KineticsNode::device_cb, this, hints);
 
   updater_.setHardwareID("none");
   updater_.add("kinetics", this, &KineticsNode::diagnose);
@@ -281,18 +286,32 @@ void KineticsNode::report(Reason r) {
 void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) {
   cb_start_ = Clock::now();
   js_count_++;
+  js_total_++;
+  if (reset_pending_) {
+    reset_pending_ = false;
+    // after the watchdog: a stream that was held up (a stalled player or
+    // transport) goes on where its last output was, its stamps continuing,
+    // so that its derivatives stay right; anything else (a new stream, or
+    // one that sent only invalid joint states meanwhile) starts afresh (at
+    // rest, the rate estimated again)
+    const double h = pipeline_->sample_interval();
+    const double dt = seconds_between(msg->header.stamp, last_output_stamp_);
+    if (!(h > 0 && dt > 0 && dt <= KineticsPipeline::kBreakIntervals * h)) pipeline_->reset();
+  }
   report(pipeline_->on_joint_state(*msg, ros::Time::now()));
 }
 
 void KineticsNode::device_cb(const sensor_msgs::JointState::ConstPtr &msg) {
   cb_start_ = Clock::now();
   device_count_++;
+  device_total_++;
   report(pipeline_->on_device(*msg, ros::Time::now()));
 }
 
 void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::ConstPtr &msg) {
   cb_start_ = Clock::now();
   wrench_count_[input]++;
+  wrench_total_[input]++;
   const ros::Time now = ros::Time::now();
   if (pipeline_->is_link(msg->header.frame_id) || msg->header.frame_id.empty()) {
     report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));
@@ -362,6 +381,7 @@ void KineticsNode::on_output() {
   if (tripped_) ROS_INFO("joint_kinetics_node: joint states valid again, publishing");
   tripped_ = false;
   last_output_ = now;
+  last_output_stamp_ = pipeline_->efforts().header.stamp + ros::Duration(pipeline_->delay_seconds());
   // as shared pointers: receivers in this process (a nodelet manager) get
   // them without serialisation (message_pool.h)
   const KineticsPipeline &p = *pipeline_;
@@ -379,18 +399,32 @@ void KineticsNode::on_output() {
 }
 
 void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
-  const double idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
+  double idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
+  if (idle > watchdog_timeout_ && pipeline_->held() > 0) {
+    // joint states still waiting for input that has not come all this time
+    // (a played bag that has ended: ROS time stands still, so their wait
+    // never expires): published with what there is, or withheld and counted
+    cb_start_ = Clock::now();
+    report(pipeline_->flush());
+    idle = std::chrono::duration<double>(Clock::now() - last_output_).count();
+  }
   if (!tripped_ && idle > watchdog_timeout_) {
     tripped_ = true;
-    // restart from scratch when input resumes: no filter state across the gap
-    pipeline_->reset();
+    // decided when input resumes (joint_state_cb): a new stream restarts
+    reset_pending_ = true;
     if (pipeline_->outputs() > 0)
       ROS_ERROR("joint_kinetics_node: no valid joint state for %.3f s: stopped publishing", idle);
     else
       ROS_WARN("joint_kinetics_node: no valid joint state received yet");
     updater_.force_update();  // the ERROR now, not at the next diagnostics period
   }
-  updater_.update();
+  // the period in ROS time, and at least as often in steady time: ROS time
+  // stands still when a bag has been played or the simulator pauses, and the
+  // final counts must still be reported
+  if (std::chrono::duration<double>(Clock::now() - last_diag_).count() >= updater_.getPeriod())
+    updater_.force_update();
+  else
+    updater_.update();
 }
 
 void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
@@ -407,9 +441,22 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
   long stale = 0;
   for (size_t i = 0; i < cfg_.wrenches.size(); i++) stale += p.stale(static_cast<int>(i));
   stale += p.device_stale();
+  // joint states that got no output for want of input: missing from the
+  // stream (stamp gaps; roscpp or a player dropped them), skipped for a
+  // stale input, for samples of an input lost around their stamp, or for
+  // the base pose missing on tf
+  const long lost = p.drops() + (cfg_.stale_skip ? stale : 0) + p.count(Reason::kInputGap) +
+                    p.count(Reason::kNoBasePose);
   if (master_reported_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                  "the ROS master restarted: not registered with the new one (restart the node)");
+  // before the watchdog: the loss is what a bag played too fast leaves,
+  // and the watchdog trips once it has ended
+  else if (lost > lost_at_diag_)
+    stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR,
+                  "%ld joint states got no output since the last report (%ld in all): input lost or stale "
+                  "(bag playback too fast? offline, jk_analyze --bag reads every message)",
+                  lost - lost_at_diag_, lost);
   else if (tripped_)
     stat.summaryf(diagnostic_msgs::DiagnosticStatus::ERROR, "no valid joint state for more than %.3f s",
                   watchdog_timeout_);
@@ -426,18 +473,24 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
     stat.summary(diagnostic_msgs::DiagnosticStatus::OK, "publishing");
   stat.add("watchdog", tripped_ ? "tripped" : "ok");
   stat.addf("joint_states rate (Hz)", "%.1f", span > 0 ? js_count_ / span : 0.0);
+  stat.add("joint_states received (total)", js_total_);
   for (size_t i = 0; i < cfg_.wrenches.size(); i++) {
     stat.addf(cfg_.wrenches[i].topic + " rate (Hz)", "%.1f", span > 0 ? wrench_count_[i] / span : 0.0);
+    stat.add(cfg_.wrenches[i].topic + " received (total)", wrench_total_[i]);
+    stat.add(cfg_.wrenches[i].topic + " lost samples (total)", p.lost(static_cast<int>(i)));
     stat.add(cfg_.wrenches[i].topic + " stale samples (total)", p.stale(static_cast<int>(i)));
     wrench_count_[i] = 0;
   }
-  if (cfg_.device == DeviceSource::kTopic)
+  if (cfg_.device == DeviceSource::kTopic) {
     stat.addf("device_efforts rate (Hz)", "%.1f", span > 0 ? device_count_ / span : 0.0);
+    stat.add("device_efforts received (total)", device_total_);
+  }
   if (p.has_device()) stat.add("device stale samples (total)", p.device_stale());
   device_count_ = 0;
   stat.addf("output rate (Hz)", "%.1f", span > 0 ? (p.outputs() - outputs_at_diag_) / span : 0.0);
   stat.add("outputs (total)", p.outputs());
   stat.add("dropped joint states (total)", p.drops());
+  stat.add("lost joint states (total)", lost);
   stat.add("rejected messages (total)", rejected);
   if (p.moving_base())
     stat.add("base pose rejections (total)", p.count(Reason::kNoBasePose) + p.count(Reason::kBadBasePose));
@@ -457,6 +510,7 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
   js_count_ = 0;
   rejected_at_diag_ = rejected;
   stale_at_diag_ = stale;
+  lost_at_diag_ = lost;
   outputs_at_diag_ = p.outputs();
   compute_sum_ = compute_max_ = 0;
   compute_n_ = 0;
