@@ -294,9 +294,12 @@ void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) 
     // so that its derivatives stay right; anything else (a new stream, or
     // one that sent only invalid joint states meanwhile) starts afresh (at
     // rest, the rate estimated again)
+    // (a clock jump since the trip has restarted everything already: a
+    // looping bag's new lap, whose first wrenches are stored by now)
     const double h = pipeline_->sample_interval();
     const double dt = seconds_between(msg->header.stamp, last_output_stamp_);
-    if (!(h > 0 && dt > 0 && dt <= KineticsPipeline::kBreakIntervals * h)) pipeline_->reset();
+    const bool jumped = pipeline_->count(Reason::kClockJump) > jumps_at_trip_;
+    if (!jumped && !(h > 0 && dt > 0 && dt <= KineticsPipeline::kBreakIntervals * h)) pipeline_->reset();
   }
   report(pipeline_->on_joint_state(*msg, ros::Time::now()));
 }
@@ -412,6 +415,7 @@ void KineticsNode::watchdog_cb(const ros::SteadyTimerEvent &) {
     tripped_ = true;
     // decided when input resumes (joint_state_cb): a new stream restarts
     reset_pending_ = true;
+    jumps_at_trip_ = pipeline_->count(Reason::kClockJump);
     if (pipeline_->outputs() > 0)
       ROS_ERROR("joint_kinetics_node: no valid joint state for %.3f s: stopped publishing", idle);
     else

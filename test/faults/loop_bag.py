@@ -13,7 +13,6 @@
         the first starts within one joint-state period of the played bag's
         first joint state. Prints one line; exit status 1 if not.
 """
-import re
 import sys
 
 import rosbag
@@ -32,11 +31,7 @@ def cut(src, dst, seconds):
                 out.write(topic, msg, t)
 
 
-# "... no sample within max_age 0.050 s of stamp 1797107741.200648308: nothing published"
-WITHHELD = re.compile(r"of stamp (\d+\.\d+): nothing published")
-
-
-def check(played, outputs, jumps, node_log):
+def check(played, outputs, jumps):
     with rosbag.Bag(played) as bag:
         js = [m.header.stamp.to_sec() for _, m, _ in bag.read_messages(topics=["/joint_states"])]
     period = (js[-1] - js[0]) / (len(js) - 1)
@@ -51,23 +46,7 @@ def check(played, outputs, jumps, node_log):
     starts = [out[0]] + [b for a, b in zip(out, out[1:]) if b < a]
     loops = len(starts)
     cuts = [0] + [i + 1 for i, (a, b) in enumerate(zip(out, out[1:])) if b < a] + [len(out)]
-    # A loop's first joint state may come without its wrench: at the seam the
-    # player's /clock jump and its first wrench travel on different
-    # connections, and a wrench that overtakes the jump is taken for the old
-    # stream (seen once in two runs on a quiet machine). The node must then
-    # withhold that joint state and say so (a warning naming its stamp), never
-    # publish it with another wrench; anything else missing is a failure.
-    with open(node_log, errors="replace") as f:
-        withheld = {round(float(m.group(1)), 6) for m in WITHHELD.finditer(f.read())}
-    seam = round(js[0], 6)
-    short = []
-    for k in range(loops - 1):
-        n = cuts[k + 1] - cuts[k]
-        if n == len(js):
-            continue
-        first_missing = n == len(js) - 1 and round(out[cuts[k]], 6) != seam
-        if not (first_missing and seam in withheld):
-            short.append(n)
+    short = [cuts[k + 1] - cuts[k] for k in range(loops - 1) if cuts[k + 1] - cuts[k] != len(js)]
     late = [s - js[0] for s in starts[1:] if s - js[0] > period * 1.001]
     line = "%d loops of %d joint states: %d jumps logged, %d outputs; each loop's first output %.3f..%.3f ms after the bag's first joint state (period %.3f ms)" % (
         loops, len(js), jumps, len(out), 1e3 * min(s - js[0] for s in starts[1:]) if loops > 1 else float("nan"),
@@ -95,4 +74,4 @@ if __name__ == "__main__":
     if sys.argv[1] == "cut":
         cut(sys.argv[2], sys.argv[3], float(sys.argv[4]))
         sys.exit(0)
-    sys.exit(check(sys.argv[2], sys.argv[3], int(sys.argv[4]), sys.argv[5]))
+    sys.exit(check(sys.argv[2], sys.argv[3], int(sys.argv[4])))

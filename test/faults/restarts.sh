@@ -22,11 +22,9 @@
 #   loop_playback          `rosbag play --loop --clock` (launch/playback.launch)
 #                          of the first 0.5 s of data/leg3_sim.bag for at
 #                          least 20 loops: exactly one reset (clock jump back)
-#                          per loop, one output per joint state (or all but
-#                          the loop's first, withheld and warned: its wrench
-#                          raced the /clock jump), and each loop's first
-#                          output within one joint-state period of the bag's
-#                          first joint state (test/faults/loop_bag.py).
+#                          per loop, and each loop's first output within one
+#                          joint-state period of the bag's first joint state
+#                          (test/faults/loop_bag.py).
 #   test/faults/restarts.sh DEVEL RESULTS_DIR
 # One JUnit XML test case per check in RESULTS_DIR/faults_<check>.xml (a
 # check not reached stays failed); logs in RESULTS_DIR/faults/. Last line
@@ -193,7 +191,7 @@ check() {
   jumps=$(grep -c 'jumped back' "$log")
   jk_stop "$launch"
   rosparam set /use_sim_time false
-  /usr/bin/python3 "$src/test/faults/loop_bag.py" check "$logs/short.bag" "$logs/loop_out.bag" "$jumps" "$log"
+  /usr/bin/python3 "$src/test/faults/loop_bag.py" check "$logs/short.bag" "$logs/loop_out.bag" "$jumps"
 }
 run_check loop_playback
 
