@@ -24,7 +24,7 @@
 namespace {
 
 constexpr double kRel = 1e-9, kAbs = 1e-12;
-constexpr size_t kOutputs = 5;
+constexpr size_t kOutputs = 5, kMore = 10;
 
 struct Node {
   Node(ros::NodeHandle &nh, const std::string &ns)
@@ -71,20 +71,33 @@ TEST(Device, BiologicalIsTotalMinusDevice) {
     js.effort = device;
     rig.states.publish(js);
   };
-  // both nodes' outputs: provoked until each has delivered, then awaited
+  // both nodes' outputs: provoked until each has delivered, then kMore
+  // samples that both must answer on all three topics
   ASSERT_TRUE(jkr::send_until(topic.powers, kOutputs, send, 20.0)) << "too few biological_powers within 20 s";
   ASSERT_TRUE(jkr::send_until(from_js.powers, kOutputs, send, 20.0)) << "too few from_js biological_powers";
+  ros::WallRate rate(100.0);
+  for (size_t i = 0; i < kMore; i++) {
+    send();
+    rate.sleep();
+  }
+  const ros::Time last = rig.next_stamp(0.0);
 
   for (Node *node : {&topic, &from_js}) {
     const std::string which = node == &topic ? "device_efforts topic" : "joint_states effort";
-    const std::vector<sensor_msgs::JointState> bio = node->bio.messages();
-    ASSERT_GE(bio.size(), kOutputs) << which;
-    // the efforts and powers of the last biological output's stamp have been published before it or arrive soon
-    ASSERT_GE(node->efforts.wait_stamp(bio.back().header.stamp, 5.0), 0) << which;
-    ASSERT_GE(node->powers.wait_stamp(bio.back().header.stamp, 5.0), 0) << which;
+    ASSERT_GE(node->efforts.wait_stamp(last, 10.0), 0) << which << ": no joint_efforts for the last stamp";
+    ASSERT_GE(node->bio.wait_stamp(last, 5.0), 0) << which << ": no biological_efforts for the last stamp";
+    ASSERT_GE(node->powers.wait_stamp(last, 5.0), 0) << which << ": no biological_powers for the last stamp";
     const auto efforts = node->efforts.messages();
+    const auto bio = node->bio.messages();
     const auto powers = node->powers.messages();
+    // our three subscriptions connected at different times: compared from
+    // the first stamp all three have (from then on none misses one: one
+    // connection each, in order)
+    const ros::Time common =
+        std::max({efforts.front().header.stamp, bio.front().header.stamp, powers.front().header.stamp});
+    size_t checked = 0;
     for (const sensor_msgs::JointState &b : bio) {
+      if (b.header.stamp < common) continue;
       const std::string what = which + " at " + std::to_string(b.header.stamp.toSec());
       const sensor_msgs::JointState *e = at_stamp(efforts, b.header.stamp);
       const joint_kinetics::JointPowers *p = at_stamp(powers, b.header.stamp);
@@ -101,7 +114,15 @@ TEST(Device, BiologicalIsTotalMinusDevice) {
         EXPECT_NEAR(b.effort[j], e->effort[j] - device[j], kAbs) << what << ": " << joints[j];
         EXPECT_NEAR(p->power[j], b.effort[j] * b.velocity[j], kAbs) << what << ": " << joints[j];
       }
+      checked++;
     }
+    // and no biological_powers without its biological_efforts
+    for (const joint_kinetics::JointPowers &p : powers) {
+      if (p.header.stamp < common) continue;
+      EXPECT_NE(at_stamp(bio, p.header.stamp), nullptr)
+          << which << ": biological_powers at " << p.header.stamp << " without biological_efforts";
+    }
+    EXPECT_GE(checked, kMore) << which;
   }
 }
 
