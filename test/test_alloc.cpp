@@ -157,7 +157,8 @@ TEST(Alloc, EstimatorDoesNotAllocate) {
   rejected += jk_estimator_push_state(e, t0 + 400 * h, t0, t0 + 400 * h, q.data(), nullptr) == JK_EST_NON_FINITE;
   g_counting = false;
   EXPECT_EQ(g_allocs.load(), 0);
-  EXPECT_GT(outputs, 200);
+  EXPECT_GT(outputs, 150);  // of 300: the warm-ups, gaps and stale spans above withhold the rest
+  EXPECT_GT(jk_estimator_count(e, JK_EST_INPUT_GAP), 0);  // the device's hole before its interval is known
   EXPECT_GT(jk_estimator_count(e, JK_EST_STALE_WRENCH), 0);
   EXPECT_GT(jk_estimator_count(e, JK_EST_STALE_DEVICE), 0);
   EXPECT_GT(jk_estimator_count(e, JK_EST_TIMING_BREAK), 0);

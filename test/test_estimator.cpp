@@ -155,6 +155,38 @@ TEST(Estimator, WrenchWaitOnBothClocks) {
   EXPECT_EQ(jk_estimator_stale(est.e, 0), 1);
 }
 
+// jk_estimator_last_state: the node's watchdog asks it whether a stream
+// that resumes continues the derivatives' history
+TEST(Estimator, LastStateIsTheLastThroughTheChains) {
+  auto m = jkt::make_two_link(jkt::TwoLink());
+  Outputs out;
+  const jk_est_wrench_input w{"hand", jk_model_link(m.get(), "link2"), 0.05};
+  jk_est_config c = jk_estimator_defaults();
+  c.nwrench = 1;
+  c.external_wrenches = &w;
+  c.stale_skip = 1;
+  c.on_output = count_output;
+  c.on_output_user = &out;
+  Estimator est(m.get(), c);
+  ASSERT_NE(est.e, nullptr) << est.err;
+  const double q[2] = {0.1, 0.2}, bad[2] = {NAN, 0.2}, f[6] = {0, 0, 0, 1, 2, 3};
+  const int64_t t = 5 * kSec, ms = kSec / 1000;
+  EXPECT_EQ(jk_estimator_last_state(est.e), 0);
+  EXPECT_EQ(jk_estimator_push_wrench(est.e, t, t, 0, t, f, w.link, nullptr, nullptr), JK_EST_NONE);
+  EXPECT_EQ(jk_estimator_push_state(est.e, t, t, t, q, nullptr), JK_EST_NONE);
+  EXPECT_EQ(out.n, 1);
+  EXPECT_EQ(jk_estimator_last_state(est.e), t);
+  // no wrench within max_age: no output, but the state advanced the derivatives
+  EXPECT_EQ(jk_estimator_push_state(est.e, t + 60 * ms, t + 60 * ms, t + 60 * ms, q, nullptr), JK_EST_STALE_WRENCH);
+  EXPECT_EQ(out.n, 1);
+  EXPECT_EQ(jk_estimator_last_state(est.e), t + 60 * ms);
+  // an invalid state does not
+  EXPECT_EQ(jk_estimator_push_state(est.e, t + 61 * ms, t + 61 * ms, t + 61 * ms, bad, nullptr), JK_EST_NON_FINITE);
+  EXPECT_EQ(jk_estimator_last_state(est.e), t + 60 * ms);
+  jk_estimator_reset(est.e);
+  EXPECT_EQ(jk_estimator_last_state(est.e), 0);
+}
+
 // Followers not measured are ignored (even NaN) and follow their masters;
 // measured ones are checked
 TEST(Estimator, MimicJointsMeasuredOrNot) {

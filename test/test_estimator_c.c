@@ -178,10 +178,14 @@ int main(void) {
     const double w0[6] = {0, 0, 0, FTIP[0], FTIP[1], 0};
     int r = jk_estimator_push_wrench(e, t, 0, 0, t, w0, -1, R, p);
     CHECK(r == JK_EST_NONE, "wrench 0 at %d: %s", k, jk_estimator_message(e));
-    /* input 1: forearm coordinates about its origin, the force at (L2, 0, 0) */
+    /* input 1: forearm coordinates about its origin, the force at (L2, 0, 0);
+     * like the device, half a step off the states (a state before an
+     * input's first sample would be stale) */
     const double w1[6] = {0, 0, L2 * FLINK[1], FLINK[0], FLINK[1], 0};
-    r = jk_estimator_push_wrench(e, t, 0, 1, t + h / 2, w1, jk_model_link(m, "fore"), NULL, NULL);
-    CHECK(r == JK_EST_NONE, "wrench 1 at %d: %s", k, jk_estimator_message(e));
+    for (int64_t tw = k == 0 ? t - h / 2 : t + h / 2; tw <= t + h / 2; tw += h) {
+      r = jk_estimator_push_wrench(e, t, 0, 1, tw, w1, jk_model_link(m, "fore"), NULL, NULL);
+      CHECK(r == JK_EST_NONE, "wrench 1 at %d: %s", k, jk_estimator_message(e));
+    }
     r = jk_estimator_push_state(e, t, 0, t, q, NULL);
     CHECK(r == JK_EST_NONE, "state %d: %s (%s)", k, jk_est_reason_name(r), jk_estimator_message(e));
   }

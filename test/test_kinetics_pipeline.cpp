@@ -467,6 +467,43 @@ TEST(Pipeline, LostWrenchSamplesAreNeverInterpolatedOrHeldOver) {
   expect_efforts(p.efforts().effort, o.static_efforts(kPose));
 }
 
+// The same while the input's interval is still unknown (fewer than 16
+// intervals since a reset: a stream joined late, a bag played faster than
+// the node follows, whose first wrenches the node never stored). Before the
+// input's only sample a state is stale: that later sample is not its value.
+// Then the median of the intervals so far judges the gaps, a hole among
+// them not widening it.
+TEST(Pipeline, GapsAreJudgedBeforeTheInputsIntervalIsKnown) {
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.stale_skip = false;
+  cfg.wrenches = {{"hand_wrench", "hand"}};  // max_age 0.05 s
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  auto push = [&](double t) {
+    return p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(10.1), nullptr, nullptr);
+  };
+  // every message received at 10.1 s (ROS time may not go back)
+  auto state = [&](double t) { return p.on_joint_state(joint_state(t, kPose), ros::Time(10.1)); };
+  ASSERT_EQ(push(10.040), Reason::kNone) << p.message();
+  EXPECT_EQ(state(10.000), Reason::kStaleWrench) << "40 ms before the input's first and only sample";
+  EXPECT_NE(std::strstr(p.message(), "which precedes its first sample"), nullptr) << p.message();
+  EXPECT_EQ(state(10.039), Reason::kStaleWrench) << "1 ms before it: still no interval to judge by";
+  const long stale_outputs = sink.n;  // stale_skip false: output as no contact
+  ASSERT_EQ(push(10.041), Reason::kNone);
+  ASSERT_EQ(push(10.042), Reason::kNone);
+  EXPECT_EQ(state(10.0405), Reason::kNone) << "bracketed, 1 interval" << p.message();
+  EXPECT_EQ(state(10.0415), Reason::kNone) << p.message();
+  ASSERT_EQ(push(10.060), Reason::kNone) << "17 samples lost: intervals 1, 1, 18 ms, median 1 ms";
+  EXPECT_EQ(state(10.050), Reason::kInputGap) << "bracketed by 10.042 and 10.060: 18 intervals";
+  EXPECT_EQ(state(10.070), Reason::kNone) << "10 ms after the newest sample: held" << p.message();
+  EXPECT_EQ(state(10.075), Reason::kInputGap) << "15 ms after it";
+  EXPECT_EQ(sink.n, stale_outputs + 3);
+  EXPECT_EQ(p.count(Reason::kInputGap), 2);
+  Oracle o;
+  o.add_link_wrench("hand", kHandWrench);
+  expect_efforts(p.efforts().effort, o.static_efforts(kPose));
+}
+
 // The wait (node: std::chrono::steady_clock) set by hand: deterministic.
 struct FakeClock : jk::SteadyClock {
   double t = 0.0;  // s

@@ -43,13 +43,15 @@
  * candidates: the two that bracket t are interpolated linearly (if both are
  * in the same frame), otherwise the nearest one is taken. No candidate =
  * stale: stale_skip 0 treats the input as no contact, 1 outputs nothing for
- * that state (JK_EST_STALE_WRENCH either way). Each input's own interval is
- * the median of its first JK_EST_RATE_WINDOW intervals after a reset; once
- * known, two bracketing samples more than 10 of them apart, or a single
- * candidate farther than that from t, mean samples lost or late (a player
- * dropping messages, a transport falling behind): JK_EST_INPUT_GAP, nothing
- * output for that state whatever stale_skip says (a hole in a stream is not
- * "no contact"). jk_estimator_lost counts the samples missing between
+ * that state (JK_EST_STALE_WRENCH either way); so is a state before the
+ * input's only sample since a reset (a later sample is not its value, and
+ * one sample tells no gap). Each input's own interval is the median of its
+ * first JK_EST_RATE_WINDOW intervals after a reset, until then the median
+ * of its intervals so far: two bracketing samples more than 10 of them
+ * apart, or a single candidate farther than that from t, mean samples lost
+ * or late (a player dropping messages, a transport falling behind, a stream
+ * joined late): JK_EST_INPUT_GAP, nothing output for that state whatever
+ * stale_skip says (a hole in a stream is not "no contact"). jk_estimator_lost counts the samples missing between
  * stored ones (intervals above 1.5 of its own). With wrench_wait > 0 a state
  * for which some input has no sample at or after t yet is held (FIFO of
  * JK_EST_HELD_CAPACITY) until every input has one or it has waited
@@ -317,6 +319,10 @@ int jk_estimator_wrench_samples(const jk_estimator *e, int input); /* kept now *
 double jk_estimator_max_age(const jk_estimator *e, int input);     /* s, resolved */
 double jk_estimator_delay(const jk_estimator *e);                  /* s, the low-pass delay */
 double jk_estimator_interval(const jk_estimator *e);               /* s, h; 0 until known */
+/* The stamp (ns) of the last state that went through the chains (output or
+ * not: a state rejected for its wrenches still advanced the derivatives),
+ * 0 if none since the last reset or restart. */
+int64_t jk_estimator_last_state(const jk_estimator *e);
 /* The induced-acceleration column of wrench input `input` (nv + 2 + its rank
  * among the loading inputs), or -1 for an input on a link welded to the
  * fixed world, which loads nothing. */

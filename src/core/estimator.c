@@ -532,21 +532,21 @@ static void step_chains(jk_estimator *e, double dt, const double *q, const doubl
 }
 
 /* the median of JK_EST_RATE_WINDOW intervals (even count: the middle two) */
-static double median_interval(const double intervals[JK_EST_RATE_WINDOW]) {
+static double median_interval(const double *intervals, int n) {
   double v[JK_EST_RATE_WINDOW];
-  memcpy(v, intervals, sizeof v);
-  for (int i = 1; i < JK_EST_RATE_WINDOW; i++)
+  memcpy(v, intervals, (size_t)n * sizeof(double));
+  for (int i = 1; i < n; i++)
     for (int j = i; j > 0 && v[j - 1] > v[j]; j--) {
       double x = v[j];
       v[j] = v[j - 1];
       v[j - 1] = x;
     }
-  const int mid = JK_EST_RATE_WINDOW / 2;
-  return 0.5 * (v[mid - 1] + v[mid]);
+  const int mid = n / 2;
+  return n % 2 ? v[mid] : 0.5 * (v[mid - 1] + v[mid]);
 }
 
 static int estimate_rate(jk_estimator *e) {
-  e->h = median_interval(e->intervals);
+  e->h = median_interval(e->intervals, JK_EST_RATE_WINDOW);
   if (design(e, e->h)) return JK_EST_NONE;
   const double rate = 1.0 / e->h;
   e->h = 0.0;
@@ -574,13 +574,23 @@ static int64_t newest_stamp(const est_stream *s) {
  * whose transport drops messages loses them by the dozen. */
 #define GAP_INTERVALS 10.0
 
+/* The interval a gap is judged by: the input's own once known; before, the
+ * median of its intervals so far (a hole among them does not widen it); 0
+ * with a single sample. */
+static double gap_interval(const est_stream *s) {
+  if (s->h > 0) return s->h;
+  return s->nintervals > 0 ? median_interval(s->intervals, s->nintervals) : 0.0;
+}
+
 /* The stream's value at t into v (width), and the frame it is in (-1: the
  * world, or no frame): the two samples bracketing t interpolated linearly
  * (if in the same frame), else the nearest candidate; 0 if none lies within
- * max_age (stale); -1 if the two bracketing t lie more than GAP_INTERVALS
- * of the input's intervals apart, or the only candidate lies farther than
- * that from t (samples lost, or late), *gap then the span in s. */
-static int align(const est_stream *s, int64_t t, double *v, int *link, double *gap) {
+ * max_age, or t precedes the only sample since a reset (stale: a later
+ * sample is not its value, and with one sample nothing tells a gap); -1 if
+ * the two bracketing t lie more than GAP_INTERVALS of the input's intervals
+ * (gap_interval) apart, or the only candidate lies farther than that from t
+ * (samples lost, or late), *gap then the span in s and *h that interval. */
+static int align(const est_stream *s, int64_t t, double *v, int *link, double *gap, double *h) {
   /* a = newest sample at or before t, b = the one after it: a binary search
    * from the oldest sample (stamps strictly increase towards the newest: see
    * stream_store), 13 steps for a full ring */
@@ -599,8 +609,10 @@ static int align(const est_stream *s, int64_t t, double *v, int *link, double *g
   const double db = b >= 0 ? seconds(s->stamp[b], t) : (double)INFINITY;
   const int a_ok = da <= s->max_age, b_ok = db <= s->max_age;
   if (!a_ok && !b_ok) return 0;
+  if (a < 0 && s->size == 1) return 0;
   const double span = a_ok && b_ok ? da + db : a_ok ? da : db;
-  if (s->h > 0 && span > GAP_INTERVALS * s->h) {
+  *h = gap_interval(s);
+  if (*h > 0 && span > GAP_INTERVALS * *h) {
     *gap = span;
     return -1;
   }
@@ -623,22 +635,24 @@ static int align(const est_stream *s, int64_t t, double *v, int *link, double *g
  * else zeros (stale_skip 0). */
 static int stream_at(jk_estimator *e, est_stream *s, int64_t t, double *v, int *event) {
   int link = -1;
-  double gap = 0.0;
-  const int found = align(s, t, v, &link, &gap);
+  double gap = 0.0, h = 0.0;
+  const int found = align(s, t, v, &link, &gap, &h);
   if (found < 0) {
     /* lost samples are not "no contact" whatever stale_skip says */
     *event = reject(e, JK_EST_INPUT_GAP,
                     "%s: samples lost or late around stamp %.9f: a span of %.6f s without one, "
                     "%.0f of its %.6f s intervals (playback too fast? wrench_wait too short?): "
                     "nothing published",
-                    s->label, stamp_seconds(t), gap, gap / s->h, s->h);
+                    s->label, stamp_seconds(t), gap, gap / h, h);
     s->filt_ready = 0;
     return 0;
   }
   if (!found) {
     s->stale++;
-    *event = reject(e, s->stale_reason, "%s: no sample within max_age %.3f s of stamp %.9f: %s",
+    const int first = s->size == 1 && newest_stamp(s) > t;
+    *event = reject(e, s->stale_reason, "%s: no sample within max_age %.3f s of stamp %.9f%s: %s",
                     s->label, s->max_age, stamp_seconds(t),
+                    first ? ", which precedes its first sample" : "",
                     e->cfg.stale_skip ? "nothing published" : s->stale_zero);
     if (e->cfg.stale_skip) {
       s->filt_ready = 0;
@@ -982,7 +996,7 @@ static int stream_store(jk_estimator *e, est_stream *s, int64_t t, const double 
     if (s->h > 0 && dt > 1.5 * s->h) s->lost += lround(dt / s->h) - 1;
     if (s->h == 0) {
       s->intervals[s->nintervals++] = dt;
-      if (s->nintervals == JK_EST_RATE_WINDOW) s->h = median_interval(s->intervals);
+      if (s->nintervals == JK_EST_RATE_WINDOW) s->h = median_interval(s->intervals, JK_EST_RATE_WINDOW);
     }
   }
   s->stamp[s->head] = t;
@@ -1109,5 +1123,6 @@ int jk_estimator_wrench_samples(const jk_estimator *e, int input) { return e->in
 double jk_estimator_max_age(const jk_estimator *e, int input) { return e->in[input].s.max_age; }
 double jk_estimator_delay(const jk_estimator *e) { return e->delay; }
 double jk_estimator_interval(const jk_estimator *e) { return e->h; }
+int64_t jk_estimator_last_state(const jk_estimator *e) { return e->nsamples > 0 ? e->prev_t : 0; }
 int jk_estimator_induced_column(const jk_estimator *e, int input) { return e->in[input].column; }
 const jk_est_output *jk_estimator_output(const jk_estimator *e) { return &e->out; }

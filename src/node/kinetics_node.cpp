@@ -290,16 +290,22 @@ void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) 
   if (reset_pending_) {
     reset_pending_ = false;
     // after the watchdog: a stream that was held up (a stalled player or
-    // transport) goes on where its last output was, its stamps continuing,
-    // so that its derivatives stay right; anything else (a new stream, or
-    // one that sent only invalid joint states meanwhile) starts afresh (at
-    // rest, the rate estimated again)
-    // (a clock jump since the trip has restarted everything already: a
-    // looping bag's new lap, whose first wrenches are stored by now)
+    // transport), or whose states went on through the derivatives without
+    // an output (its wrenches lost: a bag played too fast), goes on where
+    // its last state was, its stamps continuing, so that its derivatives
+    // stay right; anything else (a new stream, or one that sent only
+    // invalid joint states meanwhile) starts afresh (at rest, the rate
+    // estimated again). Nothing to forget when no state has gone through
+    // since the last reset (the start-up trip: the wrenches stored so far
+    // are this stream's first), or when a clock jump since the trip has
+    // restarted everything already (a looping bag's new lap, whose first
+    // wrenches are stored by now).
+    const ros::Time last = pipeline_->last_state_stamp();
     const double h = pipeline_->sample_interval();
-    const double dt = seconds_between(msg->header.stamp, last_output_stamp_);
+    const double dt = seconds_between(msg->header.stamp, last);
     const bool jumped = pipeline_->count(Reason::kClockJump) > jumps_at_trip_;
-    if (!jumped && !(h > 0 && dt > 0 && dt <= KineticsPipeline::kBreakIntervals * h)) pipeline_->reset();
+    const bool continues = h > 0 && dt > 0 && dt <= KineticsPipeline::kBreakIntervals * h;
+    if (!jumped && !last.isZero() && !continues) pipeline_->reset();
   }
   report(pipeline_->on_joint_state(*msg, ros::Time::now()));
 }
@@ -384,7 +390,6 @@ void KineticsNode::on_output() {
   if (tripped_) ROS_INFO("joint_kinetics_node: joint states valid again, publishing");
   tripped_ = false;
   last_output_ = now;
-  last_output_stamp_ = pipeline_->efforts().header.stamp + ros::Duration(pipeline_->delay_seconds());
   // as shared pointers: receivers in this process (a nodelet manager) get
   // them without serialisation (message_pool.h)
   const KineticsPipeline &p = *pipeline_;

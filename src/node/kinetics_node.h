@@ -102,7 +102,6 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   bool tripped_ = false;
   bool reset_pending_ = false;  // the watchdog tripped: restart unless the stream goes on
   long jumps_at_trip_ = 0;      // the pipeline's clock jumps when it tripped
-  ros::Time last_output_stamp_; // of the joint state of the last output
   long js_count_ = 0, outputs_at_diag_ = 0, rejected_at_diag_ = 0, stale_at_diag_ = 0, lost_at_diag_ = 0;
   std::vector<long> wrench_count_, wrench_total_;
   long device_count_ = 0, js_total_ = 0, device_total_ = 0;

@@ -207,6 +207,12 @@ bool KineticsPipeline::is_link(const std::string &frame) const {
   return jk_model_link(model_.get(), frame.c_str()) >= 0;
 }
 
+ros::Time KineticsPipeline::last_state_stamp() const {
+  ros::Time stamp;
+  stamp.fromNSec(static_cast<uint64_t>(jk_estimator_last_state(est_)));
+  return stamp;
+}
+
 int64_t KineticsPipeline::steady_ns() const {
   return clock_ ? std::llround(clock_->steady_seconds() * 1e9) : 0;
 }

@@ -237,6 +237,9 @@ class KineticsPipeline {
   int wrench_samples(int input) const { return jk_estimator_wrench_samples(est_, input); }
   double delay_seconds() const { return jk_estimator_delay(est_); }
   double sample_interval() const { return jk_estimator_interval(est_); }  // s, 0 until known (warm-up)
+  // The stamp of the last joint state the derivatives went through (output
+  // or not); 0 (ros::Time()) if none since the last reset or restart.
+  ros::Time last_state_stamp() const;
   const jk_model &model() const { return *model_; }
   // The URDF root link.
   const char *root_frame() const { return model_->link_name[root_link_]; }
