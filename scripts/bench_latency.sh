@@ -98,7 +98,7 @@ trap 'exit 1' INT TERM
 jk_start_master "$port" "$logs"
 rosparam set -t urdf/arm7.urdf /robot_description || fail "could not set robot_description"
 
-blocks_txt=$logs/blocks.txt  # per block: block target rate_hz median p99 max sent received lost
+blocks_txt=$logs/blocks.txt  # per block: block target rate_hz median p99 max sent received lost breaks
 : >"$blocks_txt"
 relay=(/usr/lib/topic_tools/relay)
 [ -x "${relay[0]}" ] || relay=(rosrun topic_tools relay)  # rosrun execs: $! is the relay
@@ -190,7 +190,7 @@ done
 echo
 echo "per block (in the order run):"
 {
-  echo "block target rate_hz median_us p99_us max_us sent received lost"
+  echo "block target rate_hz median_us p99_us max_us sent received lost breaks"
   cat "$blocks_txt"
 } | column -t
 echo

@@ -109,10 +109,10 @@ phase stressed 1000 "$m3" stress
 timeout 10 rostopic echo -n 1 /diagnostics >"$logs/diagnostics.txt" 2>&1 || true
 
 echo
-echo "phase     rate_hz  sent     received  lost   median_us  p99_us"
+echo "phase     rate_hz  sent     received  lost   breaks  median_us  p99_us   (breaks: jk_latency's own hold-ups, 2 outputs withheld at each)"
 for name in 1khz 5khz stressed; do
-  read -r _ rate med p99 _ sent recv lost <"$logs/result-$name.txt"
-  printf '%-9s %-8s %-8s %-9s %-6s %-10s %s\n' "$name" "$rate" "$sent" "$recv" "$lost" "$med" "$p99"
+  read -r _ rate med p99 _ sent recv lost breaks <"$logs/result-$name.txt"
+  printf '%-9s %-8s %-8s %-9s %-6s %-7s %-10s %s\n' "$name" "$rate" "$sent" "$recv" "$lost" "$breaks" "$med" "$p99"
 done
 echo
 echo "node     RSS kB   minor faults  major faults   (after warm-up, 30 s into phase 1; then each phase's end)"

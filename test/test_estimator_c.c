@@ -222,9 +222,10 @@ int main(void) {
   const double w_ok[6] = {0, 0, 0, 1, 0, 0};
   r = jk_estimator_push_wrench(e, t, 0, 0, t, w_ok, -1, NULL, NULL);
   CHECK(r == JK_EST_UNKNOWN_FRAME, "no frame: %d %s", r, jk_estimator_message(e));
-  /* 1 s on: both inputs and the device are stale (max_age 0.05 s), policy
-   * skip; the device, checked last, is the reason returned */
-  r = jk_estimator_push_state(e, t + 100 * h, 0, t + 100 * h, ok_q, NULL);
+  /* 80 ms on (8 intervals: no timing break): both inputs and the device are
+   * stale (max_age 0.05 s), policy skip; the device, checked last, is the
+   * reason returned */
+  r = jk_estimator_push_state(e, t + 8 * h, 0, t + 8 * h, ok_q, NULL);
   CHECK(r == JK_EST_STALE_DEVICE && jk_estimator_stale(e, 0) == 1 &&
             jk_estimator_count(e, JK_EST_STALE_WRENCH) == 2 && jk_estimator_device_stale(e) == 1,
         "stale: %d %s", r, jk_estimator_message(e));

@@ -375,13 +375,16 @@ TEST(Pipeline, HeldQueueAndWrenchRingAreBounded) {
   }
   EXPECT_EQ(p.held(), 0);  // every held joint state now has its wrench
   EXPECT_EQ(sink.n, cap + extra);
-  // flush: every held joint state released at once, waited or not (stale
-  // here: published with no wrench, as stale_skip is false)
+  // flush: every held joint state released at once, waited or not (here
+  // 1.8 s after the last one: a timing break, so these positions-only
+  // states are withheld while the derivatives refill)
   for (int i = 0; i < 2; i++) p.on_joint_state(joint_state(2.9 + 0.001 * i, kPose), ros::Time(2.9 + 0.001 * i));
   EXPECT_EQ(p.held(), 2);
-  EXPECT_EQ(p.flush(), Reason::kStaleWrench) << p.message();
+  EXPECT_EQ(p.flush(), Reason::kRestarting) << p.message();
   EXPECT_EQ(p.held(), 0);
-  EXPECT_EQ(sink.n, cap + extra + 2);
+  EXPECT_EQ(p.count(Reason::kTimingBreak), 1);
+  EXPECT_EQ(p.count(Reason::kRestarting), 1);
+  EXPECT_EQ(sink.n, cap + extra);
   // held joint states a restart drops never get an output: counted as
   // dropped (besides the stamps' gaps so far)
   for (int i = 0; i < 3; i++) p.on_joint_state(joint_state(3.0 + 0.001 * i, kPose), ros::Time(3.0 + 0.001 * i));
@@ -389,7 +392,7 @@ TEST(Pipeline, HeldQueueAndWrenchRingAreBounded) {
   const long dropped = p.drops();
   p.reset();
   EXPECT_EQ(p.drops(), dropped + 3);
-  EXPECT_EQ(sink.n, cap + extra + 2);
+  EXPECT_EQ(sink.n, cap + extra);
 }
 
 // A 10 kHz plate whose ring has wrapped (1.5 rings sent), and joint states
@@ -499,6 +502,29 @@ TEST(Pipeline, GapsAreJudgedBeforeTheInputsIntervalIsKnown) {
   EXPECT_EQ(state(10.075), Reason::kInputGap) << "15 ms after it";
   EXPECT_EQ(sink.n, stale_outputs + 3);
   EXPECT_EQ(p.count(Reason::kInputGap), 2);
+  Oracle o;
+  o.add_link_wrench("hand", kHandWrench);
+  expect_efforts(p.efforts().effort, o.static_efforts(kPose));
+}
+
+// After a reset (a looping bag's new lap: the clock jumped back) the input's
+// interval from before judges its first sample: a state just before it is
+// answered with it, one farther than 10 intervals is an input gap.
+TEST(Pipeline, AfterAResetTheFormerIntervalJudgesTheFirstSample) {
+  CountingSink sink;
+  jk::PipelineConfig cfg;
+  cfg.wrenches = {{"hand_wrench", "hand"}};
+  jk::KineticsPipeline p(arm(), cfg, &sink);
+  auto push = [&](double t) {
+    return p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(30.0), nullptr, nullptr);
+  };
+  auto state = [&](double t) { return p.on_joint_state(joint_state(t, kPose), ros::Time(30.0)); };
+  for (int i = 0; i <= 20; i++) ASSERT_EQ(push(10.0 + 0.001 * i), Reason::kNone) << p.message();
+  p.reset();
+  ASSERT_EQ(push(20.001), Reason::kNone);
+  EXPECT_EQ(state(19.980), Reason::kInputGap) << "21 ms before the only sample, at 1 ms intervals";
+  EXPECT_EQ(state(20.000), Reason::kNone) << "1 ms before it" << p.message();
+  EXPECT_EQ(sink.n, 1);
   Oracle o;
   o.add_link_wrench("hand", kHandWrench);
   expect_efforts(p.efforts().effort, o.static_efforts(kPose));
@@ -686,6 +712,9 @@ TEST(Pipeline, RateIsTheMedianOfTheFirstIntervalsAndOutputsFlowMeanwhile) {
 
 // Restarts only on a real break: an interval above 10 h. Drops are counted
 // for intervals above 1.5 h (2 h: 1 missing, 3 h: 2), and the rate is kept.
+// After a break the derivatives restart: positions only, so the break's
+// state and the next 3 are not published (their stencils refill), then the
+// ramp's slope is exact again.
 TEST(Pipeline, OnlyARealBreakRestartsAndDropsAreCounted) {
   CountingSink sink;
   jk::KineticsPipeline p(arm(), jk::PipelineConfig(), &sink);
@@ -709,13 +738,22 @@ TEST(Pipeline, OnlyARealBreakRestartsAndDropsAreCounted) {
   EXPECT_NEAR(p.efforts().velocity[0], 0.5, 1e-9) << "no restart: the ramp's slope";
   EXPECT_EQ(send(100), Reason::kNone) << "10 intervals: not a break yet";
   EXPECT_EQ(send(10), Reason::kNone);
+  EXPECT_EQ(sink.n, 26);
   EXPECT_EQ(send(150), Reason::kTimingBreak);
   EXPECT_NE(std::strstr(p.message(), "0.150000 s since the previous one (14 missing"), nullptr) << p.message();
+  EXPECT_NE(std::strstr(p.message(), "this state and the next 3 not published"), nullptr) << p.message();
   EXPECT_EQ(p.drops(), 1 + 2 + 9 + 14);
-  EXPECT_EQ(p.efforts().velocity[0], 0.0) << "restarted at rest";
   EXPECT_EQ(p.count(Reason::kTimingBreak), 1);
   EXPECT_NEAR(p.sample_interval(), 0.01, 1e-12) << "kept across a break";
+  for (int i = 0; i < 3; i++) EXPECT_EQ(send(10), Reason::kRestarting) << i;
+  EXPECT_NE(std::strstr(p.message(), "derivatives restarting after a timing break: nothing published"), nullptr)
+      << p.message();
+  EXPECT_EQ(sink.n, 26);
+  EXPECT_EQ(send(10), Reason::kNone) << p.message();
   EXPECT_EQ(sink.n, 27);
+  EXPECT_NEAR(p.efforts().velocity[0], 0.5, 1e-9) << "the ramp's slope again";
+  EXPECT_EQ(p.count(Reason::kRestarting), 3);
+  EXPECT_EQ(p.drops(), 1 + 2 + 9 + 14);
 }
 
 // With the low-pass and an estimated rate nothing is published until the rate
@@ -1228,19 +1266,20 @@ TEST(Pipeline, StampsFarApartNeverThrow) {
     // a gap of 3e9 s, and wrenches 3e9 s old
     EXPECT_EQ(p.on_wrench(0, wrench(1000.5, "hand", kHandWrench), ros::Time(1000.5), nullptr, nullptr),
               Reason::kNone);
-    EXPECT_EQ(p.on_joint_state(js(3e9), ros::Time(3e9)), Reason::kStaleWrench) << p.message();
+    EXPECT_EQ(p.on_joint_state(js(3e9), ros::Time(3e9)), Reason::kTimingBreak) << p.message();
     EXPECT_EQ(p.on_wrench(1, wrench(3e9, "plate", kPlateWrench), ros::Time(3e9), kRot30z, kPlatePos),
               Reason::kNone);
     EXPECT_EQ(p.on_wrench(1, wrench(5.0, "plate", kPlateWrench), ros::Time(3e9), kRot30z, kPlatePos),
               Reason::kOutOfOrder);
   });
-  // and it goes on: a regular stream with its wrenches is published
+  // and it goes on: a regular stream with its wrenches is published once
+  // the derivatives have refilled after the break (3 states more)
   const long before = sink.n;
-  for (int i = 1; i <= 3; i++) {
+  for (int i = 1; i <= 6; i++) {
     const double t = 3e9 + 0.01 * i;
     ASSERT_EQ(p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr), Reason::kNone);
     ASSERT_EQ(p.on_wrench(1, wrench(t, "plate", kPlateWrench), ros::Time(t), kRot30z, kPlatePos), Reason::kNone);
-    EXPECT_EQ(p.on_joint_state(js(t), ros::Time(t)), Reason::kNone) << p.message();
+    EXPECT_EQ(p.on_joint_state(js(t), ros::Time(t)), i <= 3 ? Reason::kRestarting : Reason::kNone) << p.message();
   }
   EXPECT_EQ(sink.n, before + 3);
 }

@@ -24,7 +24,12 @@
  * median of the first JK_EST_RATE_WINDOW (16) intervals after every reset (a
  * median ignores up to 7 bursts or pauses). An interval longer than
  * JK_EST_BREAK_INTERVALS (10) h restarts the chains (JK_EST_TIMING_BREAK: the
- * filters at rest at that sample, zero derivatives unless measured). An
+ * filters at rest at that sample, zero derivatives unless measured). A
+ * stream broken off mid-motion is not at rest, so that state and the next 1
+ * (every velocity measured) or 3 (else) are not output, their derivatives
+ * still refilling (JK_EST_RESTARTING); a fresh stream (the first state, or
+ * after jk_estimator_reset or a clock jump) is output from its first state,
+ * taken to start at rest. An
  * interval above 1.5 h counts round(dt / h) - 1 dropped states. Without
  * low-pass the differentiator takes the actual stamp differences (exact for
  * motion up to quadratic in time, whatever the jitter) and every sample of
@@ -44,10 +49,11 @@
  * in the same frame), otherwise the nearest one is taken. No candidate =
  * stale: stale_skip 0 treats the input as no contact, 1 outputs nothing for
  * that state (JK_EST_STALE_WRENCH either way); so is a state before the
- * input's only sample since a reset (a later sample is not its value, and
- * one sample tells no gap). Each input's own interval is the median of its
- * first JK_EST_RATE_WINDOW intervals after a reset, until then the median
- * of its intervals so far: two bracketing samples more than 10 of them
+ * input's only sample when nothing tells how far is a gap (a later sample
+ * is not its value). Each input's own interval is the median of its first
+ * JK_EST_RATE_WINDOW intervals after a reset, until then the median of its
+ * intervals so far, or with one sample the interval it had before the
+ * reset (a looping bag's new lap): two bracketing samples more than 10 of them
  * apart, or a single candidate farther than that from t, mean samples lost
  * or late (a player dropping messages, a transport falling behind, a stream
  * joined late): JK_EST_INPUT_GAP, nothing output for that state whatever
@@ -132,6 +138,7 @@ typedef enum jk_est_reason {
   JK_EST_STALE_DEVICE,    /* the device efforts had no sample within device_max_age */
   JK_EST_NO_DEVICE,       /* device efforts pushed, but none configured (or NULL) */
   JK_EST_INPUT_GAP,       /* an input's samples around the stamp were lost: nothing output */
+  JK_EST_RESTARTING,      /* after a timing break, until the derivatives refill: nothing output */
   JK_EST_REASON_COUNT
 } jk_est_reason;
 

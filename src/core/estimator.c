@@ -34,6 +34,7 @@ typedef struct {
    * intervals after each reset (0 until known), for finding lost samples */
   double h, intervals[JK_EST_RATE_WINDOW];
   int nintervals;
+  double h_prior; /* s, h before the last reset (0: none): judges gaps until known again */
   long lost; /* samples missing between stored ones (intervals above 1.5 h) */
   long stale;
   int stale_reason;
@@ -67,6 +68,7 @@ struct jk_estimator {
   int64_t last_stamp, last_now, prev_t; /* ns */
   double jump;                          /* s, the last clock jump back */
   int have_last, nsamples;              /* nsamples: since the last (re)start */
+  int withhold; /* states still not output after a timing break: their stencils refill */
   double h, delay;                      /* s */
   int64_t delay_ns;
   int filter_on;
@@ -136,6 +138,7 @@ const char *jk_est_reason_name(int reason) {
     case JK_EST_STALE_DEVICE: return "stale device effort";
     case JK_EST_NO_DEVICE: return "no device input";
     case JK_EST_INPUT_GAP: return "input gap";
+    case JK_EST_RESTARTING: return "restarting";
     default: return "unknown reason";
   }
 }
@@ -261,6 +264,7 @@ static int design(jk_estimator *e, double h) {
 
 static void restart(jk_estimator *e) {
   e->nsamples = 0;
+  e->withhold = 0;
   for (int i = 0; i < e->nw; i++) e->in[i].s.filt_ready = 0;
   e->dev.filt_ready = 0;
 }
@@ -462,13 +466,12 @@ void jk_estimator_reset(jk_estimator *e) {
   e->drops += e->held_size; /* never output */
   e->held_head = e->held_size = 0;
   /* a new stream, perhaps at another rate: each input's interval estimated again */
-  for (int i = 0; i < e->nw; i++) {
-    est_stream *s = &e->in[i].s;
+  for (int i = 0; i <= e->nw; i++) {
+    est_stream *s = i < e->nw ? &e->in[i].s : &e->dev;
     s->head = s->size = s->nintervals = 0;
+    if (s->h > 0) s->h_prior = s->h;
     s->h = 0.0;
   }
-  e->dev.head = e->dev.size = e->dev.nintervals = 0;
-  e->dev.h = 0.0;
   e->have_last = 0;
   restart(e);
   /* a new stream, perhaps at another rate: estimate again */
@@ -575,18 +578,19 @@ static int64_t newest_stamp(const est_stream *s) {
 #define GAP_INTERVALS 10.0
 
 /* The interval a gap is judged by: the input's own once known; before, the
- * median of its intervals so far (a hole among them does not widen it); 0
- * with a single sample. */
+ * median of its intervals so far (a hole among them does not widen it);
+ * with a single sample, the one it had before the last reset (a looping
+ * bag's new lap), else 0 (none to judge by). */
 static double gap_interval(const est_stream *s) {
   if (s->h > 0) return s->h;
-  return s->nintervals > 0 ? median_interval(s->intervals, s->nintervals) : 0.0;
+  return s->nintervals > 0 ? median_interval(s->intervals, s->nintervals) : s->h_prior;
 }
 
 /* The stream's value at t into v (width), and the frame it is in (-1: the
  * world, or no frame): the two samples bracketing t interpolated linearly
  * (if in the same frame), else the nearest candidate; 0 if none lies within
- * max_age, or t precedes the only sample since a reset (stale: a later
- * sample is not its value, and with one sample nothing tells a gap); -1 if
+ * max_age, or t precedes every sample and no interval judges the gap
+ * (stale: a later sample is not its value unless near enough); -1 if
  * the two bracketing t lie more than GAP_INTERVALS of the input's intervals
  * (gap_interval) apart, or the only candidate lies farther than that from t
  * (samples lost, or late), *gap then the span in s and *h that interval. */
@@ -609,9 +613,9 @@ static int align(const est_stream *s, int64_t t, double *v, int *link, double *g
   const double db = b >= 0 ? seconds(s->stamp[b], t) : (double)INFINITY;
   const int a_ok = da <= s->max_age, b_ok = db <= s->max_age;
   if (!a_ok && !b_ok) return 0;
-  if (a < 0 && s->size == 1) return 0;
-  const double span = a_ok && b_ok ? da + db : a_ok ? da : db;
   *h = gap_interval(s);
+  if (a < 0 && *h == 0) return 0;
+  const double span = a_ok && b_ok ? da + db : a_ok ? da : db;
   if (*h > 0 && span > GAP_INTERVALS * *h) {
     *gap = span;
     return -1;
@@ -649,7 +653,7 @@ static int stream_at(jk_estimator *e, est_stream *s, int64_t t, double *v, int *
   }
   if (!found) {
     s->stale++;
-    const int first = s->size == 1 && newest_stamp(s) > t;
+    const int first = s->size == 1 && newest_stamp(s) > t && gap_interval(s) == 0;
     *event = reject(e, s->stale_reason, "%s: no sample within max_age %.3f s of stamp %.9f%s: %s",
                     s->label, s->max_age, stamp_seconds(t),
                     first ? ", which precedes its first sample" : "",
@@ -769,11 +773,16 @@ static int process(jk_estimator *e, int slot) {
     const long missing = e->h > 0 && dt > 1.5 * e->h ? lround(dt / e->h) - 1 : 0;
     e->drops += missing;
     if (e->h > 0 && dt > JK_EST_BREAK_INTERVALS * e->h) {
+      /* a stream broken off mid-motion is not at rest: the derivatives are
+       * wrong until their stencils have refilled (velocities measured: qdd
+       * from 3 of them; else q's 3 first), and those states not output */
+      const int withhold = hs->has_qd && !e->floating ? 2 : 4;
       event = reject(e, JK_EST_TIMING_BREAK,
                      "%s: %.6f s since the previous one (%ld missing at %.6f s): "
-                     "derivatives restart from rest",
-                     e->state_name, dt, missing, e->h);
+                     "derivatives restart; this state and the next %d not published",
+                     e->state_name, dt, missing, e->h, withhold - 1);
       restart(e);
+      e->withhold = withhold;
     } else if (e->h == 0) {
       e->intervals[e->nintervals++] = dt; /* h == 0: fewer than the window so far */
     }
@@ -799,6 +808,13 @@ static int process(jk_estimator *e, int slot) {
       step_chains(e, e->filter_on ? e->h : dt, q, qd, hs->has_qd);
     e->nsamples++;
     if (e->h == 0 && e->nintervals == JK_EST_RATE_WINDOW) estimate_rate(e); /* cannot fail */
+  }
+  if (e->withhold > 0) {
+    e->withhold--;
+    if (event == JK_EST_TIMING_BREAK) return event; /* the break's state: its message says so */
+    return reject(e, JK_EST_RESTARTING,
+                  "%s at %.9f: derivatives restarting after a timing break: nothing published",
+                  e->state_name, stamp_seconds(hs->stamp));
   }
   const int r = compute(e, hs->stamp, q);
   return r != JK_EST_NONE ? r : event;

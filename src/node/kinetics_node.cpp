@@ -451,11 +451,12 @@ void KineticsNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper &stat) {
   for (size_t i = 0; i < cfg_.wrenches.size(); i++) stale += p.stale(static_cast<int>(i));
   stale += p.device_stale();
   // joint states that got no output for want of input: missing from the
-  // stream (stamp gaps; roscpp or a player dropped them), skipped for a
-  // stale input, for samples of an input lost around their stamp, or for
-  // the base pose missing on tf
-  const long lost = p.drops() + (cfg_.stale_skip ? stale : 0) + p.count(Reason::kInputGap) +
-                    p.count(Reason::kNoBasePose);
+  // stream (stamp gaps; roscpp or a player dropped them), withheld after
+  // such a gap of more than 10 intervals while the derivatives refill,
+  // skipped for a stale input, for samples of an input lost around their
+  // stamp, or for the base pose missing on tf
+  const long lost = p.drops() + p.count(Reason::kTimingBreak) + p.count(Reason::kRestarting) +
+                    (cfg_.stale_skip ? stale : 0) + p.count(Reason::kInputGap) + p.count(Reason::kNoBasePose);
   if (master_reported_)
     stat.summary(diagnostic_msgs::DiagnosticStatus::ERROR,
                  "the ROS master restarted: not registered with the new one (restart the node)");

@@ -109,7 +109,7 @@ enum class Reason {
   kStaleWrench = JK_EST_STALE_WRENCH,        // an input had no sample within its max_age (policy "skip")
   kFilterDesign = JK_EST_FILTER_DESIGN,      // cutoff_hz / filter_order impossible at the sample rate
   kClockJump = JK_EST_CLOCK_JUMP,            // ROS time went back: everything restarted (not a rejection)
-  kTimingBreak = JK_EST_TIMING_BREAK,        // interval > kBreakIntervals h: restart (not a rejection)
+  kTimingBreak = JK_EST_TIMING_BREAK,        // interval > kBreakIntervals h: restart, not published (an event)
   kHeldOverflow = JK_EST_HELD_OVERFLOW,      // held-joint-state queue full: oldest released early
   kExtraNames = JK_EST_EXTRA_NAMES,          // names not in the URDF, ignored (once per name list)
   kBadVelocity = JK_EST_BAD_VELOCITY,        // velocity non-finite or of another length: differentiated instead
@@ -119,6 +119,7 @@ enum class Reason {
   kStaleDevice = JK_EST_STALE_DEVICE,        // no device effort sample within device_max_age (stale_skip as wrenches)
   kNoDevice = JK_EST_NO_DEVICE,              // device efforts given, but no device configured
   kInputGap = JK_EST_INPUT_GAP,              // an input's samples around the stamp were lost: not interpolated across
+  kRestarting = JK_EST_RESTARTING,           // after a timing break, until the derivatives refill: not published
   kCount = JK_EST_REASON_COUNT
 };
 const char *reason_name(Reason r);

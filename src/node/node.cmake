@@ -43,7 +43,7 @@ target_compile_options(jk_nodelet PRIVATE ${JK_WARNINGS})
 # end-to-end latency through the node or a relay (scripts/bench_latency.sh),
 # as a process and as a nodelet
 add_library(jk_latency_probe STATIC src/tools/latency_probe.cpp)
-target_include_directories(jk_latency_probe PUBLIC src/tools)
+target_include_directories(jk_latency_probe PUBLIC src/tools PRIVATE include)  # include: JK_EST_BREAK_INTERVALS
 target_include_directories(jk_latency_probe SYSTEM PUBLIC ${catkin_INCLUDE_DIRS} ${roscpp_INCLUDE_DIRS})
 target_link_libraries(jk_latency_probe PUBLIC ${catkin_LIBRARIES} ${roscpp_LIBRARIES})
 target_compile_options(jk_latency_probe PRIVATE ${JK_WARNINGS})

@@ -5,8 +5,9 @@
 // (joint_kinetics_node with cutoff_hz 0, or topic_tools relay: the floor).
 // scripts/bench_latency.sh runs it against both.
 //
-// stdout: one line, "<target> <rate_hz> median_us p99_us max_us sent received lost"
-// (NAME is only the label). --samples FILE also writes every received
+// stdout: one line, "<target> <rate_hz> median_us p99_us max_us sent received lost
+// breaks" (NAME is only the label; breaks: our own hold-ups after which the
+// node withholds 2 outputs, latency_probe.h). --samples FILE also writes every received
 // sample's latency (us, one per line, in publish order) so that a caller can
 // pool several runs. --wrench LINK (repeatable) also publishes, before each
 // joint state and with its stamp, a geometry_msgs/WrenchStamped in LINK's

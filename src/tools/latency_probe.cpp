@@ -11,6 +11,8 @@
 #include <sensor_msgs/JointState.h>
 #include <urdf/model.h>
 
+#include "jk/estimator.h"
+
 namespace jk {
 
 namespace {
@@ -197,6 +199,13 @@ bool measure_latency(ros::NodeHandle &nh, const LatencyOptions &opt, const std::
     if (!ok) return fail(result, "cannot write samples file " + opt.samples);
   }
   const long received = static_cast<long>(lat.size());
+  // our own hold-ups left gaps in the stamps; one of more than the node's
+  // JK_EST_BREAK_INTERVALS periods is a timing break to it, and it withholds
+  // that state's output and the next (velocities measured): expected lost.
+  // 9.5 periods: the node judges by its estimate of the period
+  long breaks = 0;
+  for (long i = std::max(first, 1L); i < last; i++)
+    if ((rec.stamp[i] - rec.stamp[i - 1]).toSec() > (JK_EST_BREAK_INTERVALS - 0.5) / opt.rate) breaks++;
   std::sort(lat.begin(), lat.end());
   auto rank = [&lat](double p) -> double {
     if (lat.empty()) return NAN;
@@ -214,8 +223,8 @@ bool measure_latency(ros::NodeHandle &nh, const LatencyOptions &opt, const std::
                   rec.duplicates.load(), rec.unknown.load());
     note(line);
   }
-  std::snprintf(line, sizeof line, "%s %g %.1f %.1f %.1f %ld %ld %ld", opt.target.c_str(), opt.rate, rank(0.5),
-                rank(0.99), lat.empty() ? NAN : 1e6 * lat.back(), sent, received, sent - received);
+  std::snprintf(line, sizeof line, "%s %g %.1f %.1f %.1f %ld %ld %ld %ld", opt.target.c_str(), opt.rate,
+                rank(0.5), rank(0.99), lat.empty() ? NAN : 1e6 * lat.back(), sent, received, sent - received, breaks);
   *result = line;
   return true;
 }

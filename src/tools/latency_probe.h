@@ -9,7 +9,10 @@
 // system clock; use_sim_time must be off). A warm-up (after the first message
 // comes back, so that every connection is up) is not counted; then every
 // sample published during the duration is matched by its stamp; lost =
-// published but not received after `drain` s of silence. Percentiles are
+// published but not received after `drain` s of silence; breaks = gaps
+// between our stamps of more than 9.5 periods (hold-ups of ours), after each
+// of which the node withholds 2 outputs (a timing break; estimator.h), so
+// that lost <= 2 breaks is a node that lost nothing. Percentiles are
 // nearest rank. Rates a sleep cannot keep are not caught up in a burst: after
 // a hold-up of more than one period the schedule restarts from now. Messages
 // are published as shared pointers: a subscriber in the same process gets
@@ -36,7 +39,7 @@ struct LatencyOptions {
 // Runs one measurement. nh's callback queue must be serviced by another
 // thread while it runs (an AsyncSpinner, or a nodelet manager's workers).
 // Returns true with *result = "<target> <rate_hz> median_us p99_us max_us
-// sent received lost", or false with *result = what went wrong (nothing
+// sent received lost breaks", or false with *result = what went wrong (nothing
 // subscribes to joint_states or nothing comes back within 10 s, no
 // robot_description, sim time, FILE not writable, or *stop set). note()
 // receives remarks (schedule restarts, duplicate stamps).

@@ -68,9 +68,11 @@ if [ "$mode" = nodelet ]; then
   echo "---"
   [ $up -eq 1 ] || fail "no result from the nodelet driver within 40 s"
   case $line in error:*) fail "nodelet driver: $line" ;; esac
-  # "<target> <rate> median p99 max sent received lost"
-  read -r _ _ median _ _ sent received lost <<<"$line"
-  [ "${sent:-0}" -gt 0 ] && [ "$lost" = 0 ] || fail "nodelet driver: '$line' (nothing sent, or lost samples)"
+  # "<target> <rate> median p99 max sent received lost breaks": the node
+  # withholds 2 outputs after each of the driver's own hold-ups (breaks)
+  read -r _ _ median _ _ sent received lost breaks <<<"$line"
+  [ "${sent:-0}" -gt 0 ] && [ "$lost" -le $((2 * ${breaks:-0})) ] ||
+    fail "nodelet driver: '$line' (nothing sent, or lost samples)"
   case $mapped in "$prefix"/lib/*) ;; *) fail "the manager maps '$mapped', not $prefix/lib/libjk_nodelet.so" ;; esac
   [ $killed -eq 0 ] || fail "roslaunch still ran 15 s after SIGINT (SIGKILL to its process group)"
   echo "launch_check: KineticsNodelet from $mapped in /jk_manager: $received of $sent samples back, median $median us"

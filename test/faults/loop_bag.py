@@ -8,10 +8,12 @@
         OUTPUTS.bag holds the node's /joint_efforts of a `rosbag play --loop`
         of PLAYED.bag; JUMPS is how many clock jumps back the node logged.
         Splits the outputs where the stamp goes back (a new loop) and checks
-        that there is exactly one logged jump per new loop, that every complete
-        loop has one output per played joint state, and that every loop after
-        the first starts within one joint-state period of the played bag's
-        first joint state. Prints one line; exit status 1 if not.
+        that there is exactly one logged jump per new loop, that in every
+        complete loop the node published one output per played joint state
+        (counted by header.seq: rosbag record, with a queue of 100, may lose
+        some itself; the line says how many), and that every loop after the
+        first starts within one joint-state period of the played bag's first
+        joint state. Prints one line; exit status 1 if not.
 """
 import sys
 
@@ -39,17 +41,25 @@ def check(played, outputs, jumps):
     # bag orders by receipt in sim time, which goes back at every loop too
     with rosbag.Bag(outputs) as bag:
         out = [(m.header.seq, m.header.stamp.to_sec()) for _, m, _ in bag.read_messages(topics=["/joint_efforts"])]
-    out = [stamp for _, stamp in sorted(out)]
+    out.sort()
+    seq = [q for q, _ in out]
+    out = [stamp for _, stamp in out]
     if not out:
         print("no /joint_efforts recorded")
         return 1
     starts = [out[0]] + [b for a, b in zip(out, out[1:]) if b < a]
     loops = len(starts)
     cuts = [0] + [i + 1 for i, (a, b) in enumerate(zip(out, out[1:])) if b < a] + [len(out)]
-    short = [cuts[k + 1] - cuts[k] for k in range(loops - 1) if cuts[k + 1] - cuts[k] != len(js)]
+    # what the node published in a loop, by header.seq (from its first
+    # recorded output to the next loop's), and what rosbag record kept of
+    # it (a queue of 100: under load it drops some itself)
+    published = [seq[cuts[k + 1]] - seq[cuts[k]] for k in range(loops - 1)]
+    short = [n for n in published if n != len(js)]
+    unrecorded = sum(published) - cuts[loops - 1]
     late = [s - js[0] for s in starts[1:] if s - js[0] > period * 1.001]
-    line = "%d loops of %d joint states: %d jumps logged, %d outputs; each loop's first output %.3f..%.3f ms after the bag's first joint state (period %.3f ms)" % (
-        loops, len(js), jumps, len(out), 1e3 * min(s - js[0] for s in starts[1:]) if loops > 1 else float("nan"),
+    line = "%d loops of %d joint states: %d jumps logged, %d outputs (%d more published, by header.seq, that rosbag record lost); each loop's first output %.3f..%.3f ms after the bag's first joint state (period %.3f ms)" % (
+        loops, len(js), jumps, len(out), unrecorded,
+        1e3 * min(s - js[0] for s in starts[1:]) if loops > 1 else float("nan"),
         1e3 * max(s - js[0] for s in starts[1:]) if loops > 1 else float("nan"), 1e3 * period)
     print(line)
     if loops < 20:
@@ -62,7 +72,7 @@ def check(played, outputs, jumps):
         print("%d jumps logged for %d loop restarts: not one reset per loop" % (jumps, loops - 1))
         return 1
     if short:
-        print("complete loops with other than %d outputs: %s" % (len(js), short[:5]))
+        print("complete loops with other than %d outputs published: %s" % (len(js), short[:5]))
         return 1
     if late:
         print("%d loops started later than one period after the bag's first joint state" % len(late))

@@ -25,6 +25,8 @@
 #                          per loop, and each loop's first output within one
 #                          joint-state period of the bag's first joint state
 #                          (test/faults/loop_bag.py).
+# "0 lost" above: none but the 2 outputs the node withholds after each of
+# jk_latency's own hold-ups of more than 10 periods (a timing break to it).
 #   test/faults/restarts.sh DEVEL RESULTS_DIR
 # One JUnit XML test case per check in RESULTS_DIR/faults_<check>.xml (a
 # check not reached stays failed); logs in RESULTS_DIR/faults/. Last line
@@ -79,14 +81,19 @@ start_node() {
   for _ in $(seq 100); do grep -q 'joint_kinetics_node: [0-9]* joints' "$log" && return 0; sleep 0.1; done
   return 1
 }
-# latency TAG SECONDS [ARGS...]: jk_latency's line in $logs/TAG.txt; prints "sent received lost"
+# latency TAG SECONDS [ARGS...]: jk_latency's line in $logs/TAG.txt; prints
+# "sent received lost breaks"
 latency() {
   local tag=$1 seconds=$2
   shift 2
   "$bin/jk_latency" --target "$tag" --rate 1000 --duration "$seconds" --warmup 1 "$@" \
-    >"$logs/$tag.txt" 2>"$logs/$tag.err" || { cat "$logs/$tag.err" >&2; echo "- - -"; return; }
-  awk '{ print $6, $7, $8 }' "$logs/$tag.txt"
+    >"$logs/$tag.txt" 2>"$logs/$tag.err" || { cat "$logs/$tag.err" >&2; echo "- - - -"; return; }
+  awk '{ print $6, $7, $8, $9 }' "$logs/$tag.txt"
 }
+# nothing_lost SENT RECEIVED LOST BREAKS: something came back, and nothing
+# was lost but the 2 outputs the node withholds after each of jk_latency's
+# own hold-ups (a timing break to it: latency_probe.h)
+nothing_lost() { [ "$2" -gt 0 ] 2>/dev/null && [ "$3" -le $((2 * $4)) ]; }
 
 start_master
 
@@ -98,13 +105,15 @@ check() {
   sleep 1
   b=$(latency js2 2)
   jk_stop "$node"; node=""
-  read -r s1 r1 l1 <<<"$a"
-  read -r s2 r2 l2 <<<"$b"
-  [ "$l1" = 0 ] && [ "$r1" -gt 0 ] || { echo "first publisher: sent received lost = $a"; return 1; }
+  read -r s1 r1 l1 _ <<<"$a"
+  read -r s2 r2 l2 _ <<<"$b"
+  # shellcheck disable=SC2086  # the four numbers, split on purpose
+  nothing_lost $a || { echo "first publisher: sent received lost breaks = $a"; return 1; }
   grep -q 'stopped publishing' "$log" || { echo "no watchdog ERROR between the publishers"; return 1; }
   grep -q 'valid again' "$log" || { echo "no 'valid again' after the new publisher"; return 1; }
-  [ "$l2" = 0 ] && [ "$r2" -gt 0 ] || { echo "second publisher: sent received lost = $b"; return 1; }
-  echo "first $r1/$s1 back, watchdog tripped in between, second $r2/$s2 back, 0 lost"
+  # shellcheck disable=SC2086
+  nothing_lost $b || { echo "second publisher: sent received lost breaks = $b"; return 1; }
+  echo "first $r1/$s1 back, watchdog tripped in between, second $r2/$s2 back, $l1 + $l2 lost: withheld after hold-ups"
 }
 run_check joint_state_publisher
 
@@ -126,13 +135,15 @@ check() {
   b=$(latency w2 2)
   jk_stop "$pubw"; pubw=""
   jk_stop "$node"; node=""
-  read -r s1 r1 l1 <<<"$a"
-  read -r s2 r2 l2 <<<"$b"
-  [ "$l1" = 0 ] && [ "$r1" -gt 0 ] || { echo "first wrench publisher: sent received lost = $a"; return 1; }
+  read -r s1 r1 l1 _ <<<"$a"
+  read -r s2 r2 l2 _ <<<"$b"
+  # shellcheck disable=SC2086
+  nothing_lost $a || { echo "first wrench publisher: sent received lost breaks = $a"; return 1; }
   grep -q "wrench 'wrench_0': no sample within max_age" "$log" ||
     { echo "no stale-wrench warning while the wrench publisher was dead"; return 1; }
-  [ "$l2" = 0 ] && [ "$r2" -gt 0 ] || { echo "after the new wrench publisher: sent received lost = $b"; return 1; }
-  echo "before $r1/$s1 back, stale warned while dead, after $r2/$s2 back, 0 lost"
+  # shellcheck disable=SC2086
+  nothing_lost $b || { echo "after the new wrench publisher: sent received lost breaks = $b"; return 1; }
+  echo "before $r1/$s1 back, stale warned while dead, after $r2/$s2 back, $l1 + $l2 lost: withheld after hold-ups"
 }
 run_check wrench_publisher
 
@@ -161,13 +172,14 @@ check() {
   jk_stop_master
   start_master
   wait "$meas" || { echo "jk_latency: $(cat "$logs/keep.err")"; return 1; }
-  a=$(awk '{ print $6, $7, $8 }' "$logs/keep.txt")
-  read -r s r l <<<"$a"
+  a=$(awk '{ print $6, $7, $8, $9 }' "$logs/keep.txt")
+  read -r s r l _ <<<"$a"
   kill -0 "$node" 2>/dev/null || { echo "the node exited"; return 1; }
   jk_stop "$node"; node=""
   grep -q 'ERROR.*the ROS master restarted' "$log" || { echo "no ERROR naming the restart"; return 1; }
-  [ "$l" = 0 ] && [ "$r" -gt 0 ] || { echo "through the restart: sent received lost = $a"; return 1; }
-  echo "$r/$s back through the restart, 0 lost, ERROR logged, node still up"
+  # shellcheck disable=SC2086
+  nothing_lost $a || { echo "through the restart: sent received lost breaks = $a"; return 1; }
+  echo "$r/$s back through the restart, $l lost (withheld after hold-ups), ERROR logged, node still up"
 }
 run_check master_keep
 
