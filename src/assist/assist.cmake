@@ -4,7 +4,7 @@
 # is jk_assist_node (jk_assist is the library's), the program jk_assist.
 add_executable(jk_assist_node src/assist/assist_node.cpp)
 set_target_properties(jk_assist_node PROPERTIES OUTPUT_NAME jk_assist)
-target_link_libraries(jk_assist_node jk_node jk_assist)
+target_link_libraries(jk_assist_node jk_node jk_assist jk_process)
 target_compile_options(jk_assist_node PRIVATE ${JK_WARNINGS})
 install(TARGETS jk_assist_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

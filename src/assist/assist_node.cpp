@@ -31,6 +31,7 @@
 
 #include "jk/assist.h"
 #include "kinetics_node.h"
+#include "process.h"
 
 namespace {
 
@@ -154,8 +155,10 @@ class AssistNode {
 }  // namespace
 
 int main(int argc, char **argv) {
+  jk::keep_heap();  // before ros::init starts any thread
   ros::init(argc, argv, "jk_assist");
-  ros::NodeHandle nh, pnh("~");
+  ros::NodeHandle nh, pnh("~");  // starts roscpp's internals
+  jk::start_timer_thread();
   try {
     AssistNode node(nh, pnh);
     ros::spin();

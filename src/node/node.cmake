@@ -27,8 +27,15 @@ target_compile_options(jk_node PRIVATE ${JK_WARNINGS})
 # both are linked into the nodelet's shared library
 set_target_properties(jk_pipeline jk_node PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# the process set-up of the streaming programs (process.h)
+add_library(jk_process STATIC src/node/process.cpp)
+target_include_directories(jk_process PUBLIC src/node)
+target_include_directories(jk_process SYSTEM PUBLIC ${roscpp_INCLUDE_DIRS})
+target_link_libraries(jk_process PUBLIC ${roscpp_LIBRARIES})
+target_compile_options(jk_process PRIVATE ${JK_WARNINGS})
+
 add_executable(joint_kinetics_node src/node/main.cpp)
-target_link_libraries(joint_kinetics_node jk_node)
+target_link_libraries(joint_kinetics_node jk_node jk_process)
 target_compile_options(joint_kinetics_node PRIVATE ${JK_WARNINGS})
 
 # the nodelets (nodelet_plugins.xml): pluginlib finds the libraries in the
@@ -81,4 +88,11 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # the moving-base tests are built into the same programs
   jk_node_test(test_kinetics_pipeline jk_pipeline test/test_kinetics_pipeline.cpp test/test_kinetics_pipeline_base.cpp)
   jk_node_test(test_message_pool jk_node test/test_message_pool.cpp)
+  # glibc's heap only: ASan owns malloc (mallopt and mallinfo2 do nothing there)
+  if(NOT JK_SANITIZE)
+    add_executable(test_process test/test_process.cpp)
+    target_link_libraries(test_process jk_process GTest::gtest GTest::gtest_main pthread)
+    target_compile_options(test_process PRIVATE ${JK_WARNINGS})
+    add_test(NAME test_process COMMAND test_process --gtest_output=xml:${CMAKE_BINARY_DIR}/test_results/test_process.xml)
+  endif()
 endif()
