@@ -774,8 +774,9 @@ static int process(jk_estimator *e, int slot) {
     e->drops += missing;
     if (e->h > 0 && dt > JK_EST_BREAK_INTERVALS * e->h) {
       /* a stream broken off mid-motion is not at rest: the derivatives are
-       * wrong until their stencils have refilled (velocities measured: qdd
-       * from 3 of them; else q's 3 first), and those states not output */
+       * wrong until their 3-sample stencils have refilled (qdd from measured
+       * velocities: 2 states; from positions, through qd: 4), and those
+       * states are not output */
       const int withhold = hs->has_qd && !e->floating ? 2 : 4;
       event = reject(e, JK_EST_TIMING_BREAK,
                      "%s: %.6f s since the previous one (%ld missing at %.6f s): "
