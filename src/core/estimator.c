@@ -593,7 +593,7 @@ static double gap_interval(const est_stream *s) {
  * (stale: a later sample is not its value unless near enough); -1 if
  * the two bracketing t lie more than GAP_INTERVALS of the input's intervals
  * (gap_interval) apart, or the only candidate lies farther than that from t
- * (samples lost, or late), *gap then the span in s and *h that interval. */
+ * (samples lost, or late), *gap then the span in s; *h that interval always. */
 static int align(const est_stream *s, int64_t t, double *v, int *link, double *gap, double *h) {
   /* a = newest sample at or before t, b = the one after it: a binary search
    * from the oldest sample (stamps strictly increase towards the newest: see
@@ -612,8 +612,8 @@ static int align(const est_stream *s, int64_t t, double *v, int *link, double *g
   const double da = a >= 0 ? seconds(t, s->stamp[a]) : (double)INFINITY;
   const double db = b >= 0 ? seconds(s->stamp[b], t) : (double)INFINITY;
   const int a_ok = da <= s->max_age, b_ok = db <= s->max_age;
-  if (!a_ok && !b_ok) return 0;
   *h = gap_interval(s);
+  if (!a_ok && !b_ok) return 0;
   if (a < 0 && *h == 0) return 0;
   const double span = a_ok && b_ok ? da + db : a_ok ? da : db;
   if (*h > 0 && span > GAP_INTERVALS * *h) {
@@ -653,7 +653,7 @@ static int stream_at(jk_estimator *e, est_stream *s, int64_t t, double *v, int *
   }
   if (!found) {
     s->stale++;
-    const int first = s->size == 1 && newest_stamp(s) > t && gap_interval(s) == 0;
+    const int first = s->size == 1 && newest_stamp(s) > t && h == 0;
     *event = reject(e, s->stale_reason, "%s: no sample within max_age %.3f s of stamp %.9f%s: %s",
                     s->label, s->max_age, stamp_seconds(t),
                     first ? ", which precedes its first sample" : "",
