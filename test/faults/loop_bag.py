@@ -13,7 +13,8 @@
         (counted by header.seq: rosbag record, with a queue of 100, may lose
         some itself; the line says how many), and that every loop after the
         first starts within one joint-state period of the played bag's first
-        joint state. Prints one line; exit status 1 if not.
+        joint state. Prints one line (what is wrong first); exit status 1 if
+        not.
 """
 import sys
 
@@ -61,23 +62,23 @@ def check(played, outputs, jumps):
         loops, len(js), jumps, len(out), unrecorded,
         1e3 * min(s - js[0] for s in starts[1:]) if loops > 1 else float("nan"),
         1e3 * max(s - js[0] for s in starts[1:]) if loops > 1 else float("nan"), 1e3 * period)
-    print(line)
+    problem = None
     if loops < 20:
-        print("fewer than 20 loops recorded")
-        return 1
+        problem = "fewer than 20 loops recorded"
     # one more jump than restarts recorded: the player was stopped after a
     # loop's clock went back (the node logs the jump on /clock) and before
     # that loop's first joint state was answered; seen on a loaded machine
-    if jumps not in (loops - 1, loops):
-        print("%d jumps logged for %d loop restarts: not one reset per loop" % (jumps, loops - 1))
-        return 1
-    if short:
-        print("complete loops with other than %d outputs published: %s" % (len(js), short[:5]))
-        return 1
-    if late:
-        print("%d loops started later than one period after the bag's first joint state" % len(late))
-        return 1
-    return 0
+    elif jumps not in (loops - 1, loops):
+        problem = "%d jumps logged for %d loop restarts: not one reset per loop" % (jumps, loops - 1)
+    elif short:
+        problem = "complete loops with other than %d outputs published: %s" % (
+            len(js), ", ".join("loop %d: %d (%d recorded)" % (k, published[k], cuts[k + 1] - cuts[k])
+                               for k in range(loops - 1) if published[k] != len(js))[:300])
+    elif late:
+        problem = "%d loops started later than one period after the bag's first joint state" % len(late)
+    # one line, the problem first: the caller reports the last line
+    print(line if problem is None else problem + "; " + line)
+    return 0 if problem is None else 1
 
 
 if __name__ == "__main__":

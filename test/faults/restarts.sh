@@ -27,9 +27,10 @@
 #                          (test/faults/loop_bag.py).
 # "0 lost" above: none but the 2 outputs the node withholds after each of
 # jk_latency's own hold-ups of more than 10 periods (a timing break to it).
-#   test/faults/restarts.sh DEVEL RESULTS_DIR
+#   test/faults/restarts.sh DEVEL RESULTS_DIR [CHECK...]
 # One JUnit XML test case per check in RESULTS_DIR/faults_<check>.xml (a
-# check not reached stays failed); logs in RESULTS_DIR/faults/. Last line
+# check not reached stays failed); logs in RESULTS_DIR/faults/. With CHECKs
+# (names above), only those run (to reproduce one), the others stay failed. Last line
 # "restarts: N passed, M failed"; exit status 1 if any failed.
 set -uo pipefail
 # shellcheck source=test/faults/fault_env.sh
@@ -37,6 +38,8 @@ source "$(dirname "$0")/fault_env.sh"
 fault_env faults "$1" "$2"
 bin=$devel/lib/joint_kinetics
 checks=(joint_state_publisher wrench_publisher master_exit master_keep loop_playback)
+selected=("${@:3}")
+[ ${#selected[@]} -gt 0 ] || selected=("${checks[@]}")
 for c in "${checks[@]}"; do junit "$results/faults_$c.xml" faults "$c" fail "not reached"; done
 passed=0 failed=0
 report() {  # CHECK STATUS MESSAGE
@@ -53,8 +56,9 @@ report() {  # CHECK STATUS MESSAGE
 
 # run_check CHECK: runs check() in this shell (it starts and stops the
 # master and the node, which must stay this shell's children), its one line
-# of output the message
+# of output the message; a check not selected is skipped
 run_check() {
+  [[ " ${selected[*]} " == *" $1 "* ]] || return 0
   check >"$logs/$1.msg" 2>&1
   local status=$?
   report "$1" $status "$(tail -1 "$logs/$1.msg")"
