@@ -612,16 +612,18 @@ TEST(Pipeline, HeldJointStateExpiresOnSteadyClockThenStalePolicy) {
   }
 }
 
+// kPose with the elbow moving at 0.5 rad/s from t = 60 s
+std::vector<double> moving(double t) {
+  std::vector<double> q = kPose;
+  q[3] += 0.5 * (t - 60.0);
+  return q;
+}
+
 TEST(Pipeline, ClockJumpBackRestartsAtRest) {
   CountingSink sink;
   jk::PipelineConfig cfg;
   cfg.sample_rate_hz = 100.0;
   jk::KineticsPipeline p(arm(), cfg, &sink);
-  auto moving = [](double t) {
-    std::vector<double> q = kPose;
-    q[3] += 0.5 * (t - 60.0);
-    return q;
-  };
   for (int i = 0; i < 5; i++) {
     const double t = 60.0 + 0.01 * i;
     ASSERT_EQ(p.on_joint_state(joint_state(t, moving(t)), ros::Time(t)), Reason::kNone) << p.message();
@@ -634,6 +636,124 @@ TEST(Pipeline, ClockJumpBackRestartsAtRest) {
   EXPECT_EQ(p.efforts().velocity[3], 0.0);  // restarted: at rest, no history across the jump
   EXPECT_EQ(p.on_joint_state(joint_state(60.01, moving(60.01)), ros::Time(60.01)), Reason::kNone);
   EXPECT_EQ(p.count(Reason::kClockJump), 1);
+}
+
+// rosbag play --loop --clock on a loaded machine: the new lap's /clock can
+// overtake the last lap's final samples, which were sent before it. For
+// wrench_wait after the jump, samples that continue their streams still
+// belong to the old lap: the last state gets its wrench and is output as
+// part of its lap (its velocity that of the ramp, not "at rest"). The old
+// lap ends at the first sample that does not continue (the new lap's) or
+// at the end of that window, its held state released as expired (with the
+// newest wrench, one interval old, within max_age); a sample of the old lap
+// coming after that is not used (kBeforeJump), so the new lap's first
+// wrench is never refused as out of order. After the jump come: the last
+// state's wrench; the last state and then its wrench; the wrench and then
+// the state; the state alone; or the new lap at once, then the old wrench.
+TEST(Pipeline, AfterAClockJumpTheOldLapsLateSamplesAreStillUsed) {
+  enum Late { kWrench, kStateThenWrench, kWrenchThenState, kStateAlone, kNewLapFirst };
+  for (Late late : {kWrench, kStateThenWrench, kWrenchThenState, kStateAlone, kNewLapFirst}) {
+    SCOPED_TRACE(late);
+    CountingSink sink;
+    FakeClock clock;
+    jk::PipelineConfig cfg;
+    cfg.sample_rate_hz = 100.0;
+    cfg.wrench_wait = 0.02;
+    cfg.wrenches = {{"hand_wrench", "hand"}};
+    jk::KineticsPipeline p(arm(), cfg, &sink, nullptr, &clock);
+    // each state arrives before its wrench, which releases it
+    for (int i = 0; i < 5; i++) {
+      const double t = 60.0 + 0.01 * i;
+      clock.t = t;
+      ASSERT_EQ(p.on_joint_state(joint_state(t, moving(t)), ros::Time(t)), Reason::kNone) << p.message();
+      ASSERT_EQ(p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(t), nullptr, nullptr), Reason::kNone);
+    }
+    ASSERT_EQ(sink.n, 5);
+    const double t_last = 60.05;
+    const bool state_late = late == kStateThenWrench || late == kWrenchThenState || late == kStateAlone;
+    clock.t = t_last;
+    if (!state_late) {
+      ASSERT_EQ(p.on_joint_state(joint_state(t_last, moving(t_last)), ros::Time(t_last)), Reason::kNone);
+      ASSERT_EQ(p.held(), 1);
+    }
+    // the clock is back at the lap's start (59.6: the bag's first message);
+    // each call's result: the jump is reported by the first one after it
+    const ros::Time back(59.6);
+    clock.t = 60.051;
+    std::vector<Reason> got;
+    auto state = [&] { got.push_back(p.on_joint_state(joint_state(t_last, moving(t_last)), back)); };
+    auto old_wrench = [&](ros::Time now) {
+      got.push_back(p.on_wrench(0, wrench(t_last, "hand", kHandWrench), now, nullptr, nullptr));
+    };
+    auto new_lap_wrench = [&] {
+      got.push_back(p.on_wrench(0, wrench(60.0, "hand", kHandWrench), ros::Time(60.0), nullptr, nullptr));
+    };
+    std::vector<Reason> want = {Reason::kClockJump};
+    switch (late) {
+      case kWrench: old_wrench(back); break;
+      case kStateThenWrench: state(), old_wrench(back), want.push_back(Reason::kNone); break;
+      case kWrenchThenState: old_wrench(back), state(), want.push_back(Reason::kNone); break;
+      case kStateAlone:
+        state();
+        // polls in the new lap's time: the wait runs on the steady clock alone
+        clock.t = 60.051 + 0.019;
+        p.poll(ros::Time(59.7));
+        EXPECT_EQ(p.held(), 1);
+        clock.t = 60.051 + 0.02;
+        p.poll(ros::Time(59.7));
+        EXPECT_EQ(p.held(), 0);
+        break;
+      case kNewLapFirst:
+        new_lap_wrench(), old_wrench(ros::Time(60.0)), want.push_back(Reason::kBeforeJump);
+        EXPECT_NE(std::strstr(p.message(), "was sent before the clock went back"), nullptr) << p.message();
+        break;
+    }
+    EXPECT_EQ(got, want);
+    ASSERT_EQ(sink.n, 6) << "the last lap's final state";
+    EXPECT_NEAR(p.efforts().velocity[3], 0.5, 1e-9) << "on the old lap's derivatives";
+    EXPECT_EQ(p.efforts().header.stamp, ros::Time(t_last));
+    EXPECT_EQ(p.drops(), 0);
+    EXPECT_EQ(p.count(Reason::kStaleWrench), 0);
+    // the new lap: its first wrench and state go through (restarted, at rest)
+    clock.t = 60.2;
+    if (late != kNewLapFirst) {
+      EXPECT_EQ(p.on_wrench(0, wrench(60.0, "hand", kHandWrench), ros::Time(60.0), nullptr, nullptr), Reason::kNone)
+          << p.message();
+    }
+    EXPECT_EQ(p.on_joint_state(joint_state(60.0, moving(60.0)), ros::Time(60.0)), Reason::kNone) << p.message();
+    EXPECT_EQ(sink.n, 7);
+    EXPECT_EQ(p.efforts().velocity[3], 0.0);
+    EXPECT_EQ(p.count(Reason::kClockJump), 1);
+    EXPECT_EQ(p.count(Reason::kOutOfOrder), 0);
+  }
+}
+
+// The new timeline may overtake the old one's last stamps within the window
+// (a jump back of 30 ms, wrench_wait 0.5 s): its samples lie at its clock,
+// not ahead of it, so they are the new timeline's, output as usual. One
+// lagging a clock tick (10 ms, rosbag play's /clock at 100 Hz) is too.
+TEST(Pipeline, AfterAClockJumpTheNewTimelineMayOvertakeTheOld) {
+  CountingSink sink;
+  FakeClock clock;
+  jk::PipelineConfig cfg;
+  cfg.sample_rate_hz = 100.0;
+  cfg.wrench_wait = 0.5;
+  cfg.wrenches = {{"hand_wrench", "hand"}};
+  jk::KineticsPipeline p(arm(), cfg, &sink, nullptr, &clock);
+  auto sample = [&](double t, double now) {
+    const Reason rw = p.on_wrench(0, wrench(t, "hand", kHandWrench), ros::Time(now), nullptr, nullptr);
+    const Reason rs = p.on_joint_state(joint_state(t, kPose), ros::Time(now));
+    return rw != Reason::kNone ? rw : rs;
+  };
+  for (int i = 0; i <= 5; i++) ASSERT_EQ(sample(60.0 + 0.01 * i, 60.0 + 0.01 * i), Reason::kNone) << p.message();
+  ASSERT_EQ(sink.n, 6);
+  EXPECT_EQ(sample(60.02, 60.02), Reason::kClockJump);
+  for (int i = 3; i <= 8; i++) {
+    const double t = 60.0 + 0.01 * i;
+    EXPECT_EQ(sample(t, i == 7 ? t - 0.01 : t), Reason::kNone) << t << ": " << p.message();
+  }
+  EXPECT_EQ(sink.n, 6 + 7);
+  EXPECT_EQ(p.count(Reason::kBeforeJump), 0);
 }
 
 // A jittery 1 kHz stream (rostopic pub, a network): stamps up to 0.45 ms off

@@ -57,14 +57,13 @@
  * apart, or a single candidate farther than that from t, mean samples lost
  * or late (a player dropping messages, a transport falling behind, a stream
  * joined late): JK_EST_INPUT_GAP, nothing output for that state whatever
- * stale_skip says (a hole in a stream is not "no contact"). jk_estimator_lost counts the samples missing between
- * stored ones (intervals above 1.5 of its own). With wrench_wait > 0 a state
- * for which some input has no sample at or after t yet is held (FIFO of
- * JK_EST_HELD_CAPACITY) until every input has one or it has waited
- * wrench_wait since its arrival, on the caller's time `now` and (with
- * steady_clock) on the steady clock both: transport delay passes on a steady
- * clock, while a paused simulator stops `now` and the wrenches' producer
- * alike. Call jk_estimator_poll periodically to release expired states.
+ * stale_skip says (a hole in a stream is not "no contact"). jk_estimator_lost counts the samples
+ * missing between stored ones (intervals above 1.5 of its own). With wrench_wait > 0 a state for
+ * which some input has no sample at or after t yet is held (FIFO of JK_EST_HELD_CAPACITY) until
+ * every input has one or it has waited wrench_wait since its arrival, on the caller's time `now`
+ * and (with steady_clock) on the steady clock both: transport delay passes on a steady clock, while
+ * a paused simulator stops `now` and the wrenches' producer alike. Call jk_estimator_poll
+ * periodically to release expired states.
  *
  * Moving base (moving_base 1): the model's root joint is floating, q =
  * [x y z qx qy qz qw] of the root link in the world, then the joints. The
@@ -139,6 +138,7 @@ typedef enum jk_est_reason {
   JK_EST_NO_DEVICE,       /* device efforts pushed, but none configured (or NULL) */
   JK_EST_INPUT_GAP,       /* an input's samples around the stamp were lost: nothing output */
   JK_EST_RESTARTING,      /* after a timing break, until the derivatives refill: nothing output */
+  JK_EST_BEFORE_JUMP,     /* sent before a clock jump back, came after the new timeline began */
   JK_EST_REASON_COUNT
 } jk_est_reason;
 
@@ -250,9 +250,19 @@ void jk_estimator_destroy(jk_estimator *e);
  * jk_estimator_set_measured) are ignored and follow their masters. qd: (nv)
  * or NULL = differentiate the positions; its floating-root and mimic
  * entries are ignored. A `now` earlier than the last one given to any call
- * resets everything first and is returned (JK_EST_CLOCK_JUMP) in preference
- * to the sample's own outcome, which is counted as usual. Returns the reason
- * the state was rejected, an event, or JK_EST_NONE. */
+ * (a clock jump back) resets everything and is returned (JK_EST_CLOCK_JUMP)
+ * in preference to the sample's own outcome, which is counted as usual.
+ * With steady_clock and wrench_wait > 0, samples sent before the jump may
+ * still arrive for wrench_wait after it (a looping bag's /clock overtaking
+ * the lap's last samples): one whose stamp continues its stream (after that
+ * stream's newest at the jump) and lies more than half the jump ahead of
+ * the new `now` still goes on the old timeline, so that held states get
+ * their inputs (they then wait on the steady clock alone). The old timeline
+ * ends, its held states released as if their wait had expired, at the
+ * first other sample, at the end of that window (seen by any call,
+ * jk_estimator_poll included) or at another jump; such a sample after that
+ * is refused (JK_EST_BEFORE_JUMP). Returns the reason the state was
+ * rejected, an event, or JK_EST_NONE. */
 int jk_estimator_push_state(jk_estimator *e, int64_t now, int64_t steady, int64_t t,
                             const double *q, const double *qd);
 

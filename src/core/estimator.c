@@ -34,8 +34,9 @@ typedef struct {
    * intervals after each reset (0 until known), for finding lost samples */
   double h, intervals[JK_EST_RATE_WINDOW];
   int nintervals;
-  double h_prior; /* s, h before the last reset (0: none): judges gaps until known again */
-  long lost; /* samples missing between stored ones (intervals above 1.5 h) */
+  double h_prior;      /* s, h before the last reset (0: none): judges gaps until known again */
+  int64_t before_jump; /* ns: the newest stamp at the last clock jump back (0: none) */
+  long lost;           /* samples missing between stored ones (intervals above 1.5 h) */
   long stale;
   int stale_reason;
   const char *stale_zero; /* what stale_skip 0 does, for the message */
@@ -66,10 +67,15 @@ struct jk_estimator {
 
   /* timing and chains */
   int64_t last_stamp, last_now, prev_t; /* ns */
-  double jump;                          /* s, the last clock jump back */
-  int have_last, nsamples;              /* nsamples: since the last (re)start */
-  int withhold; /* states still not output after a timing break: their stencils refill */
-  double h, delay;                      /* s */
+  /* after a clock jump back (timeline()): for wrench_wait from jump_steady
+   * samples sent before it may still come; old_open: the old timeline still
+   * runs, at old_now */
+  int64_t old_now, jump_steady, state_before_jump; /* ns */
+  int draining, old_open;
+  double jump;             /* s, the last clock jump back */
+  int have_last, nsamples; /* nsamples: since the last (re)start */
+  int withhold;            /* states still not output after a timing break: their stencils refill */
+  double h, delay;         /* s */
   int64_t delay_ns;
   int filter_on;
   jk_butter bw;
@@ -139,6 +145,7 @@ const char *jk_est_reason_name(int reason) {
     case JK_EST_NO_DEVICE: return "no device input";
     case JK_EST_INPUT_GAP: return "input gap";
     case JK_EST_RESTARTING: return "restarting";
+    case JK_EST_BEFORE_JUMP: return "sent before a clock jump";
     default: return "unknown reason";
   }
 }
@@ -462,9 +469,11 @@ void jk_estimator_set_measured(jk_estimator *e, const unsigned char *measured) {
   for (int b = 0; b < e->m->nbody; b++) e->measured[b] = measured ? measured[b] : 1;
 }
 
-void jk_estimator_reset(jk_estimator *e) {
+/* everything but a clock jump's drain window */
+static void restart_all(jk_estimator *e) {
   e->drops += e->held_size; /* never output */
   e->held_head = e->held_size = 0;
+  e->old_open = 0;
   /* a new stream, perhaps at another rate: each input's interval estimated again */
   for (int i = 0; i <= e->nw; i++) {
     est_stream *s = i < e->nw ? &e->in[i].s : &e->dev;
@@ -480,6 +489,11 @@ void jk_estimator_reset(jk_estimator *e) {
     e->delay_ns = 0;
     e->nintervals = 0;
   }
+}
+
+void jk_estimator_reset(jk_estimator *e) {
+  restart_all(e);
+  e->draining = 0;
 }
 
 /* ----------------------------------------------------------------- chains */
@@ -869,8 +883,9 @@ static int release(jk_estimator *e, int64_t now, int64_t steady, int force_one) 
   const double wait = e->cfg.wrench_wait;
   while (e->held_size > 0) {
     est_held *hs = &e->held[e->held_head];
-    /* on both clocks (estimator.h says why) */
-    const int expired = seconds(now, hs->arrival) >= wait &&
+    /* on both clocks (estimator.h says why); before a clock jump back still
+     * being served, on the steady one alone (`now` is another timeline's) */
+    const int expired = (e->old_open || seconds(now, hs->arrival) >= wait) &&
                         (!e->cfg.steady_clock || seconds(steady, hs->arrival_steady) >= wait);
     const int pose = !e->floating || hs->has_pose ? JK_EST_NONE : take_pose(e, e->held_head);
     hs->has_pose = pose == JK_EST_NONE;
@@ -896,15 +911,88 @@ static int release(jk_estimator *e, int64_t now, int64_t steady, int force_one) 
 
 /* ------------------------------------------------------------------ inputs */
 
-/* A `now` before the last one resets everything (a clock jump back); 1 if it did. */
-static int clock_jumped(jk_estimator *e, int64_t now) {
-  const int back = e->last_now != 0 && now < e->last_now;
-  if (back) {
-    e->jump = seconds(e->last_now, now);
-    jk_estimator_reset(e);
+/* every held state released, waited or not; the last reason */
+static int release_all(jk_estimator *e, int64_t now) {
+  int last = JK_EST_NONE;
+  while (e->held_size > 0) {
+    const int r = release(e, now, 0, 1);
+    if (r != JK_EST_NONE) last = r;
   }
-  e->last_now = now;
+  return last;
+}
+
+/* The timeline before a clock jump back ends: its held states released as
+ * if their wait had expired, then everything restarts. */
+static int close_old(jk_estimator *e) {
+  const int r = release_all(e, e->old_now);
+  restart_all(e);
+  return r;
+}
+
+/* the window after a jump in which samples sent before it come: its end */
+static int window_ended(const jk_estimator *e, int64_t steady) {
+  return seconds(steady, e->jump_steady) >= e->cfg.wrench_wait;
+}
+static int end_drain(jk_estimator *e) {
+  const int r = e->old_open ? close_old(e) : JK_EST_NONE;
+  e->draining = 0;
+  return r;
+}
+
+/* The timeline of a sample of stamp t arriving at *now / steady, `before`
+ * its stream's newest stamp at the last jump. A `now` before the last one
+ * is a clock jump back (1 returned): everything restarts. With the steady
+ * clock and a wrench_wait, samples sent before the jump may still come for
+ * wrench_wait (a looping bag's /clock overtakes the lap's last samples):
+ * those that continue their streams (after `before`) and lie more than half
+ * the jump ahead of the new clock (a new timeline's samples lie about at
+ * its clock, and may overtake `before` within the window) go on the old
+ * timeline (*now set to its last now) while it runs; it ends, its held
+ * states released as expired, at the first other sample, at the window's
+ * end or at another jump. Once it has ended they are not used (*late = 1). */
+static int timeline(jk_estimator *e, int64_t *now, int64_t steady, int64_t t, const int64_t *before,
+                    int *late) {
+  *late = 0;
+  const int back = e->last_now != 0 && *now < e->last_now;
+  if (back) {
+    e->jump = seconds(e->last_now, *now);
+    if (e->old_open) close_old(e);
+    if (e->cfg.steady_clock && e->cfg.wrench_wait > 0) {
+      for (int i = 0; i <= e->nw; i++) {
+        est_stream *s = i < e->nw ? &e->in[i].s : &e->dev;
+        s->before_jump = s->size > 0 ? newest_stamp(s) : 0;
+      }
+      e->state_before_jump = e->have_last ? e->last_stamp : 0;
+      e->old_now = e->last_now;
+      e->jump_steady = steady;
+      e->draining = e->old_open = 1;
+    } else {
+      jk_estimator_reset(e);
+    }
+  }
+  e->last_now = *now;
+  if (!e->draining) return back;
+  if (window_ended(e, steady)) {
+    end_drain(e);
+    return back;
+  }
+  if (*before > 0 && t > *before && seconds(t, *now) > 0.5 * e->jump) {
+    if (e->old_open)
+      *now = e->old_now;
+    else
+      *late = 1;
+  } else if (e->old_open) {
+    close_old(e);
+  }
   return back;
+}
+
+/* a sample sent before the clock jump back, after the old timeline ended */
+static int late_sample(jk_estimator *e, const char *what, int64_t t) {
+  return reject(e, JK_EST_BEFORE_JUMP,
+                "%s: stamp %.9f was sent before the clock went back, and came after the new "
+                "timeline began: not used",
+                what, stamp_seconds(t));
 }
 
 /* A jump is reported last (message and return value) so that the sample's
@@ -999,8 +1087,10 @@ int jk_estimator_push_state(jk_estimator *e, int64_t now, int64_t steady, int64_
                             const double *q, const double *qd) {
   if (now <= 0)
     return reject(e, JK_EST_NO_CLOCK, "%s: time is 0 (no clock yet): waiting", e->state_name);
-  const int jumped = clock_jumped(e, now);
-  return jump_reported(e, accept_state(e, now, steady, t, q, qd), jumped);
+  int late;
+  const int jumped = timeline(e, &now, steady, t, &e->state_before_jump, &late);
+  const int r = late ? late_sample(e, e->state_name, t) : accept_state(e, now, steady, t, q, qd);
+  return jump_reported(e, r, jumped);
 }
 
 /* After the input's own checks: the stamp's order, then the sample into its
@@ -1013,7 +1103,8 @@ static int stream_store(jk_estimator *e, est_stream *s, int64_t t, const double 
     if (s->h > 0 && dt > 1.5 * s->h) s->lost += lround(dt / s->h) - 1;
     if (s->h == 0) {
       s->intervals[s->nintervals++] = dt;
-      if (s->nintervals == JK_EST_RATE_WINDOW) s->h = median_interval(s->intervals, JK_EST_RATE_WINDOW);
+      if (s->nintervals == JK_EST_RATE_WINDOW)
+        s->h = median_interval(s->intervals, JK_EST_RATE_WINDOW);
     }
   }
   s->stamp[s->head] = t;
@@ -1067,8 +1158,12 @@ int jk_estimator_push_wrench(jk_estimator *e, int64_t now, int64_t steady, int i
   if (now <= 0)
     return reject(e, JK_EST_NO_CLOCK, "%s: time is 0 (no clock yet): waiting",
                   e->in[input].s.label);
-  const int jumped = clock_jumped(e, now);
-  return jump_reported(e, accept_wrench(e, now, steady, input, t, w, link, R, p), jumped);
+  int late;
+  const est_stream *s = &e->in[input].s;
+  const int jumped = timeline(e, &now, steady, t, &s->before_jump, &late);
+  const int r =
+      late ? late_sample(e, s->label, t) : accept_wrench(e, now, steady, input, t, w, link, R, p);
+  return jump_reported(e, r, jumped);
 }
 
 /* the device sample checked and stored (nothing released) */
@@ -1094,8 +1189,9 @@ int jk_estimator_push_device(jk_estimator *e, int64_t now, int64_t steady, int64
                              const double *tau_device) {
   if (now <= 0)
     return reject(e, JK_EST_NO_CLOCK, "%s: time is 0 (no clock yet): waiting", e->dev.label);
-  const int jumped = clock_jumped(e, now);
-  int r = store_device(e, t, tau_device);
+  int late;
+  const int jumped = timeline(e, &now, steady, t, &e->dev.before_jump, &late);
+  int r = late ? late_sample(e, e->dev.label, t) : store_device(e, t, tau_device);
   if (r == JK_EST_NONE) r = release(e, now, steady, 0);
   return jump_reported(e, r, jumped);
 }
@@ -1104,24 +1200,22 @@ int jk_estimator_push_state_device(jk_estimator *e, int64_t now, int64_t steady,
                                    const double *q, const double *qd, const double *tau_device) {
   if (now <= 0)
     return reject(e, JK_EST_NO_CLOCK, "%s: time is 0 (no clock yet): waiting", e->state_name);
-  const int jumped = clock_jumped(e, now);
-  int r = store_device(e, t, tau_device);
+  int late;
+  const int jumped = timeline(e, &now, steady, t, &e->state_before_jump, &late);
+  int r = late ? late_sample(e, e->state_name, t) : store_device(e, t, tau_device);
   if (r == JK_EST_NONE) r = accept_state(e, now, steady, t, q, qd);
   return jump_reported(e, r, jumped);
 }
 
 int jk_estimator_poll(jk_estimator *e, int64_t now, int64_t steady) {
-  if (now <= 0 || now < e->last_now) return JK_EST_NONE;
-  return release(e, now, steady, 0);
+  const int closed = e->draining && window_ended(e, steady) ? end_drain(e) : JK_EST_NONE;
+  if (now <= 0 || now < e->last_now) return closed;
+  const int r = release(e, now, steady, 0);
+  return r != JK_EST_NONE ? r : closed;
 }
 
 int jk_estimator_flush(jk_estimator *e) {
-  int last = JK_EST_NONE;
-  while (e->held_size > 0) {
-    const int r = release(e, e->last_now, 0, 1);
-    if (r != JK_EST_NONE) last = r;
-  }
-  return last;
+  return release_all(e, e->old_open ? e->old_now : e->last_now);
 }
 
 /* ---------------------------------------------------------------- queries */

@@ -120,6 +120,7 @@ enum class Reason {
   kNoDevice = JK_EST_NO_DEVICE,              // device efforts given, but no device configured
   kInputGap = JK_EST_INPUT_GAP,              // an input's samples around the stamp were lost: not interpolated across
   kRestarting = JK_EST_RESTARTING,           // after a timing break, until the derivatives refill: not published
+  kBeforeJump = JK_EST_BEFORE_JUMP,          // sent before a clock jump back, came after the new timeline began
   kCount = JK_EST_REASON_COUNT
 };
 const char *reason_name(Reason r);
