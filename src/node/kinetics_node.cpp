@@ -176,6 +176,7 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh, Host host)
   js_sub_ = nh_.subscribe("joint_states", kInputQueue, &KineticsNode::joint_state_cb, this, hints);
   wrench_count_.assign(cfg_.wrenches.size(), 0);
   wrench_total_.assign(cfg_.wrenches.size(), 0);
+  pending_.resize(cfg_.wrenches.size());
   for (size_t i = 0; i < cfg_.wrenches.size(); i++)
     wrench_subs_.push_back(nh_.subscribe<geometry_msgs::WrenchStamped>(
         cfg_.wrenches[i].topic, kInputQueue,
@@ -191,7 +192,11 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh, Host host)
   if (cfg_.wrench_wait > 0)
     poll_timer_ = nh_.createSteadyTimer(
         ros::WallDuration(std::max(cfg_.wrench_wait / 4, 1e-3)),
-        [this](const ros::SteadyTimerEvent &) { pipeline_->poll(ros::Time::now()); });
+        [this](const ros::SteadyTimerEvent &) {
+          const ros::Time now = ros::Time::now();
+          for (size_t i = 0; i < pending_.size(); i++) release_pending(static_cast<int>(i), now, nullptr);
+          pipeline_->poll(now);
+        });
   master_watch_ = std::thread(&KineticsNode::watch_master, this);
   master_timer_ = nh_.createSteadyTimer(ros::WallDuration(0.5), [this](const ros::SteadyTimerEvent &) {
     if (master_new_ && !master_reported_) master_restarted();
@@ -307,7 +312,10 @@ void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) 
     const bool continues = h > 0 && dt > 0 && dt <= KineticsPipeline::kBreakIntervals * h;
     if (!jumped && !last.isZero() && !continues) pipeline_->reset();
   }
-  report(pipeline_->on_joint_state(*msg, ros::Time::now()));
+  const ros::Time now = ros::Time::now();
+  // wrenches whose frame tf has placed meanwhile go first: this state may need them
+  for (size_t i = 0; i < pending_.size(); i++) release_pending(static_cast<int>(i), now, nullptr);
+  report(pipeline_->on_joint_state(*msg, now));
 }
 
 void KineticsNode::device_cb(const sensor_msgs::JointState::ConstPtr &msg) {
@@ -322,32 +330,64 @@ void KineticsNode::wrench_cb(int input, const geometry_msgs::WrenchStamped::Cons
   wrench_count_[input]++;
   wrench_total_[input]++;
   const ros::Time now = ros::Time::now();
-  if (pipeline_->is_link(msg->header.frame_id) || msg->header.frame_id.empty()) {
-    report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));
-    return;
+  release_pending(input, now, &msg->header.stamp);
+  PendingWrenches &w = pending_[input];
+  if (w.size == 0 && try_wrench(input, *msg, now, false)) return;
+  if (w.size == w.ring.size()) {  // the oldest can wait no longer
+    try_wrench(input, w.front(), now, true);
+    w.pop();
   }
-  // a tf frame: at the stamp (static frames succeed at any time), else the
-  // latest transform if it is no older than the input's max_age; never waits
+  w.push(msg);
+}
+
+bool KineticsNode::frame_pose(int input, const geometry_msgs::WrenchStamped &m, double R[9], double p[3]) {
+  // at the stamp (static frames succeed at any time), else the latest
+  // transform if it is no older than the input's max_age; never waits
   const std::string root = pipeline_->world_frame();
   geometry_msgs::TransformStamped T;
-  bool ok = false;
-  if (tf_.canTransform(root, msg->header.frame_id, msg->header.stamp)) {
-    T = tf_.lookupTransform(root, msg->header.frame_id, msg->header.stamp);
-    ok = true;
-  } else if (tf_.canTransform(root, msg->header.frame_id, ros::Time(0))) {
-    T = tf_.lookupTransform(root, msg->header.frame_id, ros::Time(0));
-    ok = std::abs(seconds_between(msg->header.stamp, T.header.stamp)) <= pipeline_->max_age(input);
-  }
-  if (!ok) {
-    report(pipeline_->on_wrench(input, *msg, now, nullptr, nullptr));
-    return;
+  if (tf_.canTransform(root, m.header.frame_id, m.header.stamp)) {
+    T = tf_.lookupTransform(root, m.header.frame_id, m.header.stamp);
+  } else if (tf_.canTransform(root, m.header.frame_id, ros::Time(0))) {
+    T = tf_.lookupTransform(root, m.header.frame_id, ros::Time(0));
+    if (std::abs(seconds_between(m.header.stamp, T.header.stamp)) > pipeline_->max_age(input)) return false;
+  } else {
+    return false;
   }
   const auto &r = T.transform.rotation;
   const tf2::Matrix3x3 M(tf2::Quaternion(r.x, r.y, r.z, r.w));
-  double R[9], p[3] = {T.transform.translation.x, T.transform.translation.y, T.transform.translation.z};
   for (int i = 0; i < 3; i++)
     for (int j = 0; j < 3; j++) R[3 * i + j] = M[i][j];
-  report(pipeline_->on_wrench(input, *msg, now, R, p));
+  p[0] = T.transform.translation.x;
+  p[1] = T.transform.translation.y;
+  p[2] = T.transform.translation.z;
+  return true;
+}
+
+// m into the pipeline if its frame is a link (or empty: refused there) or
+// tf can place it, or with force (then refused as an unknown frame); false
+// if it must wait
+bool KineticsNode::try_wrench(int input, const geometry_msgs::WrenchStamped &m, const ros::Time &now,
+                              bool force) {
+  const bool tf_frame = !m.header.frame_id.empty() && !pipeline_->is_link(m.header.frame_id);
+  double R[9], p[3];
+  if (tf_frame && frame_pose(input, m, R, p)) {
+    report(pipeline_->on_wrench(input, m, now, R, p));
+    return true;
+  }
+  if (tf_frame && !force) return false;
+  report(pipeline_->on_wrench(input, m, now, nullptr, nullptr));
+  return true;
+}
+
+// input's waiting messages that can go now, oldest first; with newest (the
+// stamp of its latest message), those more than max_age older are refused
+void KineticsNode::release_pending(int input, const ros::Time &now, const ros::Time *newest) {
+  PendingWrenches &w = pending_[input];
+  while (w.size > 0) {
+    const bool expired = newest && seconds_between(*newest, w.front().header.stamp) > pipeline_->max_age(input);
+    if (!try_wrench(input, w.front(), now, expired)) break;
+    w.pop();
+  }
 }
 
 bool KineticsNode::base_pose(const ros::Time &t, double p[3], double quat[4], char *why, size_t len) {

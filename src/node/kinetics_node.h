@@ -61,6 +61,9 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
  private:
   void joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg);
   void wrench_cb(int input, const geometry_msgs::WrenchStamped::ConstPtr &msg);
+  bool frame_pose(int input, const geometry_msgs::WrenchStamped &m, double R[9], double p[3]);
+  bool try_wrench(int input, const geometry_msgs::WrenchStamped &m, const ros::Time &now, bool force);
+  void release_pending(int input, const ros::Time &now, const ros::Time *newest);
   void device_cb(const sensor_msgs::JointState::ConstPtr &msg);
   void watchdog_cb(const ros::SteadyTimerEvent &);
   void watch_master();
@@ -104,6 +107,25 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   long jumps_at_trip_ = 0;      // the pipeline's clock jumps when it tripped
   long js_count_ = 0, outputs_at_diag_ = 0, rejected_at_diag_ = 0, stale_at_diag_ = 0, lost_at_diag_ = 0;
   std::vector<long> wrench_count_, wrench_total_;
+  // Per wrench input, its messages in a tf frame that tf cannot place yet
+  // (a plate whose /tf_static comes after its first wrenches), in arrival
+  // order, tried again before each later message and joint state; refused
+  // (unknown frame) once a message more than the input's max_age newer has
+  // come, or when kPendingWrenches wait.
+  static constexpr size_t kPendingWrenches = 1024;  // 0.1 s of a 10 kHz plate
+  struct PendingWrenches {
+    using Ptr = geometry_msgs::WrenchStamped::ConstPtr;
+    std::vector<Ptr> ring = std::vector<Ptr>(kPendingWrenches);
+    size_t head = 0, size = 0;
+    const geometry_msgs::WrenchStamped &front() const { return *ring[head]; }
+    void pop() {
+      ring[head].reset();
+      head = (head + 1) % ring.size();
+      size--;
+    }
+    void push(const Ptr &m) { ring[(head + size++) % ring.size()] = m; }
+  };
+  std::vector<PendingWrenches> pending_;
   long device_count_ = 0, js_total_ = 0, device_total_ = 0;
   double compute_sum_ = 0, compute_max_ = 0;  // s
   long compute_n_ = 0;

@@ -4,9 +4,12 @@
      test knows the transform exactly); efforts vs the C core and KDL
      (test_static.cpp; `cases` is its gtest filter). The watchdog (2 s) is not
      under test here: a long timeout keeps a loaded machine's scheduling
-     pauses from restarting the node's filters; it also paces /diagnostics. -->
+     pauses from restarting the node's filters; it also paces /diagnostics.
+     wrench_wait: how long joint states may wait for their wrenches. -->
 <launch>
   <arg name="cases"/>
+  <arg name="wrench_wait" default="0.0"/>
+  <arg name="watchdog_timeout" default="2.0"/>
   <param name="robot_description" textfile="$(find joint_kinetics)/urdf/arm7.urdf"/>
   <node pkg="joint_kinetics" type="joint_kinetics_node" name="joint_kinetics" output="screen">
     <rosparam param="external_wrenches">
@@ -14,7 +17,8 @@
     </rosparam>
     <param name="stale_wrench" value="skip"/>
     <param name="wrench_max_age" value="1000.0"/>
-    <param name="watchdog_timeout" value="2.0"/>
+    <param name="wrench_wait" value="$(arg wrench_wait)"/>
+    <param name="watchdog_timeout" value="$(arg watchdog_timeout)"/>
   </node>
   <test test-name="static_two_wrenches" pkg="joint_kinetics" type="test_static" time-limit="45"
         args="--gtest_filter=$(arg cases)"/>

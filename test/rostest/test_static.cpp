@@ -15,7 +15,8 @@
 // have arrived) it publishes nothing, so every output it does publish must
 // carry both wrenches, and the test checks every one.
 // rostest_late_plate_tf.test runs the second case (the transform arrives
-// after the plate's first wrenches) against a node of its own.
+// after the plate's first wrenches) against a node of its own, whose joint
+// states may wait for their wrenches.
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -124,12 +125,13 @@ struct TwoWrenches {
     ASSERT_TRUE(plate_pub->wait_subscriber(20.0)) << "the node did not subscribe to " << inputs[1].topic;
   }
   // One sample at 100 Hz stamps: the wrenches carry the joint state's stamp
-  // and go first.
-  void send() {
+  // and go first. Returns the stamp.
+  ros::Time send() {
     const ros::Time t = rig.next_stamp(0.01);
     tool_pub->publish(jkr::wrench(kToolFrame, t, kToolN, kToolF));
     plate_pub->publish(jkr::wrench(kPlateFrame, t, kPlateN, kPlateF));
     rig.states.publish(jkr::joint_state(rig.ref.joints(), q, zero, t));
+    return t;
   }
   // Every output so far carries both wrenches: equal to both references.
   void expect_outputs() {
@@ -165,44 +167,48 @@ TEST(StaticPose, TwoWrenchesMatchCoreAndKdl) {
 }
 
 // The force plate's static transform appears only after its first wrenches
-// (a plate driver that starts before the calibration's broadcaster): those
-// wrenches are rejected (unknown frame, counted), the joint states of that
-// time are not published (the plate input is stale, and stale_wrench is
-// skip), and once /tf_static has the plate every output carries its wrench.
-TEST(LatePlateTransform, EarlyWrenchesRejectedThenUsed) {
+// (a plate driver that starts before the calibration's broadcaster). Those
+// wrenches wait in the node until tf can place them, and the joint states of
+// that time wait for them (this case's launch file: wrench_wait 10 s): once
+// /tf_static has the plate, every joint state is answered, the early ones
+// included, each output carrying both wrenches; nothing is refused or stale.
+TEST(LatePlateTransform, EarlyWrenchesWaitForTheTransform) {
   TwoWrenches c;
   ASSERT_NO_FATAL_FAILURE(c.start());
   jkr::Inbox<diagnostic_msgs::DiagnosticArray> diag(c.rig.nh, "/diagnostics");
-  constexpr long kEarly = 20;
-  for (long i = 0; i < kEarly; i++) c.send();
-  // the node's own counts, in a /diagnostics message (paced by the
-  // watchdog: 2 s in this case's launch file)
-  auto count = [](const diagnostic_msgs::DiagnosticArray &a, const char *key) {
-    const diagnostic_msgs::DiagnosticStatus *s = jkr::kinetics_status(a);
-    return s ? std::atol(jkr::status_value(*s, key).c_str()) : -1L;
-  };
-  // the plate input's own stale count: the tool input may be stale too for
-  // a state that arrives before its tool wrench (another connection) right
-  // after the node's start or its watchdog's restart
-  const std::string plate_stale = c.inputs[1].topic + " stale samples (total)";
-  long unknown = -1, stale = -1;
-  EXPECT_TRUE(diag.wait(
-      [&](const std::vector<diagnostic_msgs::DiagnosticArray> &v) {
-        if (v.empty()) return false;
-        unknown = count(v.back(), "count: unknown frame_id");
-        stale = count(v.back(), plate_stale.c_str());
-        return unknown == kEarly && stale == kEarly;
-      },
-      10.0))
-      << "/diagnostics did not count " << kEarly << " unknown frames and stale plate samples: last "
-      << unknown << " and " << stale;
-  EXPECT_EQ(c.rig.efforts.size(), 0u) << "joint states without the plate's wrench were published";
+  constexpr size_t kEarly = 20;
+  std::vector<ros::Time> early;
+  for (size_t i = 0; i < kEarly; i++) early.push_back(c.send());
+  ros::WallDuration(1.0).sleep();
+  EXPECT_EQ(c.rig.efforts.size(), 0u) << "joint states answered before the plate's wrenches could be placed";
 
   tf2_ros::StaticTransformBroadcaster tf_static;
   tf_static.sendTransform(plate_transform(c.rig.ref.root_link()));
-  ASSERT_TRUE(jkr::send_until(c.rig.efforts, kOutputs, [&] { c.send(); }, 20.0))
+  ASSERT_TRUE(jkr::send_until(c.rig.efforts, kEarly + kOutputs, [&] { c.send(); }, 20.0))
       << "too few joint_efforts within 20 s of the plate's transform";
+  const std::vector<sensor_msgs::JointState> out = c.rig.efforts.messages();
+  for (size_t i = 0; i < kEarly; i++) EXPECT_EQ(out[i].header.stamp, early[i]) << "early joint state " << i;
   c.expect_outputs();
+  // the node's own counts, in a /diagnostics message after the outputs
+  // (paced by the watchdog's timer: a quarter of its 20 s in this case)
+  auto count = [](const diagnostic_msgs::DiagnosticArray &a, const std::string &key) {
+    const diagnostic_msgs::DiagnosticStatus *s = jkr::kinetics_status(a);
+    return s ? std::atol(jkr::status_value(*s, key).c_str()) : -1L;
+  };
+  const size_t seen = diag.size();
+  long outputs = -1;
+  EXPECT_TRUE(diag.wait(
+      [&](const std::vector<diagnostic_msgs::DiagnosticArray> &v) {
+        if (v.size() <= seen) return false;
+        outputs = count(v.back(), "outputs (total)");
+        return outputs >= static_cast<long>(out.size());
+      },
+      15.0))
+      << "no /diagnostics counting the outputs: last " << outputs;
+  const diagnostic_msgs::DiagnosticArray last = diag.messages().back();
+  EXPECT_EQ(count(last, "count: unknown frame_id"), 0);
+  EXPECT_EQ(count(last, c.inputs[1].topic + " stale samples (total)"), 0);
+  EXPECT_EQ(count(last, "lost joint states (total)"), 0);
 }
 
 }  // namespace
