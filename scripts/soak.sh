@@ -18,7 +18,9 @@
 # compute-time histogram (/diagnostics, since the start). Needs a build
 # (scripts/build.sh) and installs stress-ng if it is missing. The ROS master
 # is private, port $JK_SOAK_PORT (default 11611); logs in a temporary
-# directory, printed last.
+# directory, printed last. JK_SOAK_PERF=1: perf records every page fault of
+# the node after warm-up with its call stack (perf script output in the
+# logs, faults.txt; each fault's innermost frames printed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 m1=${1:-10} m2=${2:-2} m3=${3:-2}
@@ -49,9 +51,9 @@ export ROS_LOG_DIR=$logs ROS_HOME=$logs
 source scripts/private_master.sh
 fail() { echo "soak: $*; logs in $logs" >&2; exit 1; }
 
-node="" meas="" sampler="" stress=""
+node="" meas="" sampler="" stress="" perf_rec=""
 cleanup() {
-  for p in "$stress" "$sampler" "$meas" "$node"; do [ -z "$p" ] || jk_stop "$p"; done
+  for p in "$stress" "$sampler" "$meas" "$perf_rec" "$node"; do [ -z "$p" ] || jk_stop "$p"; done
   jk_stop_master
 }
 trap cleanup EXIT
@@ -97,7 +99,14 @@ phase() {  # name rate minutes [stress]
   "$bin/jk_latency" --target "$name" --rate "$rate" --duration "$secs" --warmup 2 --drain 1 \
     --wrench hand --wrench forearm >"$logs/result-$name.txt" 2>"$logs/jk_latency-$name.log" &
   meas=$!
-  if [ "$name" = 1khz ]; then sleep 30; echo "warm $(snap)" >>"$results"; fi
+  if [ "$name" = 1khz ]; then
+    sleep 30
+    echo "warm $(snap)" >>"$results"
+    if [ "${JK_SOAK_PERF:-0}" = 1 ]; then
+      perf record -q -e page-faults -c 1 -g -p "$node" -o "$logs/faults.data" 2>"$logs/perf.log" &
+      perf_rec=$!
+    fi
+  fi
   wait "$meas" || fail "jk_latency failed in phase $name (log: $logs/jk_latency-$name.log)"
   meas=""
   if [ -n "$stress" ]; then jk_stop "$stress"; stress=""; fi
@@ -107,6 +116,12 @@ phase 1khz 1000 "$m1"
 phase 5khz 5000 "$m2"
 phase stressed 1000 "$m3" stress
 timeout 10 rostopic echo -n 1 /diagnostics >"$logs/diagnostics.txt" 2>&1 || true
+if [ -n "$perf_rec" ]; then
+  kill -INT "$perf_rec"
+  wait "$perf_rec" || true
+  perf_rec=""
+  perf script -i "$logs/faults.data" >"$logs/faults.txt" 2>>"$logs/perf.log" || true
+fi
 
 echo
 echo "phase     rate_hz  sent     received  lost   breaks  median_us  p99_us   (breaks: jk_latency's own hold-ups, 2 outputs withheld at each)"
@@ -123,6 +138,11 @@ read -r _ rss0 min0 maj0 < <(grep '^warm' "$results")
 read -r _ rss1 min1 maj1 < <(tail -1 "$results")
 echo "RSS growth after warm-up: $((rss1 - rss0)) kB; page faults after warm-up: $((min1 - min0)) minor, $((maj1 - maj0)) major"
 echo
+if [ -s "$logs/faults.txt" ]; then
+  echo "page faults perf recorded after warm-up, innermost frames of each ($logs/faults.txt):"
+  awk '/page-faults/ { n = 0; print ""; print; next } NF && n < 8 { print "   " $2; n++ }' "$logs/faults.txt"
+  echo
+fi
 echo "compute time histogram (us, since the start; /diagnostics):"
 /usr/bin/python3 - "$logs/diagnostics.txt" <<'EOF'
 import sys

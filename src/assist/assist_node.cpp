@@ -159,6 +159,7 @@ int main(int argc, char **argv) {
   ros::init(argc, argv, "jk_assist");
   ros::NodeHandle nh, pnh("~");  // starts roscpp's internals
   jk::start_timer_thread();
+  jk::keep_stack();
   try {
     AssistNode node(nh, pnh);
     ros::spin();

@@ -14,6 +14,7 @@ int main(int argc, char **argv) {
   ros::init(argc, argv, "joint_kinetics_node");
   ros::NodeHandle nh, pnh("~");  // starts roscpp's internals
   jk::start_timer_thread();
+  jk::keep_stack();
   try {
     jk::KineticsNode node(nh, pnh);
     ros::spin();

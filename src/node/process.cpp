@@ -26,6 +26,14 @@ void keep_heap() {
   }
 }
 
+// noinline: the frame must lie below the caller's; the asm uses the block,
+// so that the compiler cannot drop the stores to it (as in keep_heap)
+__attribute__((noinline)) void keep_stack() {
+  char reserve[kStackReserve];
+  std::memset(reserve, 0x5a, sizeof reserve);
+  __asm__ volatile("" : : "r"(reserve) : "memory");
+}
+
 void start_timer_thread() {
   ros::InternalTimerManagerPtr timers = ros::getInternalTimerManager();
   const int32_t handle = timers->add(

@@ -19,6 +19,16 @@ namespace jk {
 constexpr size_t kHeapReserve = 16u << 20;
 void keep_heap();
 
+// The calling thread's stack, kStackReserve bytes below the caller, touched
+// once now. The callbacks run on the main thread (ros::spin), and a deeper
+// call than the stream has made so far faults fresh stack pages mid-stream:
+// perf in the soak caught the first warning of a phase, glibc's vfprintf to
+// the unbuffered stderr formatting into an 8 KiB buffer on the stack
+// (buffered_vfprintf from ros::console::_print). Linux keeps a stack's pages
+// once touched. Call in main, before spinning.
+constexpr size_t kStackReserve = 256u << 10;
+void keep_stack();
+
 // roscpp starts the thread of its internal timer manager (the retry timers
 // of publisher links) at the first publisher that drops its connection, and
 // the new thread's stack is then faulted in mid-stream (perf in the soak:
