@@ -320,7 +320,9 @@ int jk_estimator_note(jk_estimator *e, int reason, const char *fmt, ...)
 
 /* Drops every held sample and history; the next state starts afresh (and,
  * with an estimated rate, estimates it again). Held states dropped count as
- * dropped (jk_estimator_drops): they never get an output. */
+ * dropped (jk_estimator_drops): they never get an output. Also ends the
+ * window after a clock jump in which samples sent before it are still used
+ * (jk_estimator_push_state). */
 void jk_estimator_reset(jk_estimator *e);
 
 /* The last message of a non-NONE reason ("" before any). */
