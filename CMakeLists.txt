@@ -111,7 +111,7 @@ target_compile_options(jk_analyze_bag PRIVATE -Wall -Wextra -Wpedantic)
 add_dependencies(jk_analyze_bag ${PROJECT_NAME}_generate_messages_cpp)
 
 add_executable(jk_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp)
-target_link_libraries(jk_analyze jk_analyze_bag)
+target_link_libraries(jk_analyze jk_analyze_bag pthread)
 target_compile_options(jk_analyze PRIVATE -Wall -Wextra -Wpedantic)
 
 # jk_analyze's gait reports, conventions and .sto (src/tools/gait.h), a

@@ -174,6 +174,30 @@ class ContractTest(AnalyzeTest):
         with open(self.path("out.csv")) as f:
             self.assertEqual(stdout, f.read())
 
+    def test_long_output_in_order_and_printf_17g(self):
+        # 20001 rows of 11 columns: three of the blocks csv::write formats
+        # on all cores (2 MB, 5940 rows here) and a partial fourth; every row
+        # in its place (time and the given q echoed exactly), every cell
+        # what printf's %.17g prints (Python's % is C's printf)
+        n = 20001
+        t = np.arange(n) / 1000.0
+        q1, qd1, qdd1 = pendulum_motion(t)
+        states = self.path("states.csv")
+        write_csv(states, [("time", t), ("q:joint1", q1), ("q:joint2", 0.3 * np.cos(3 * t))])
+        out = self.path("out.csv")
+        rc, stdout, stderr = self.run_tool("--urdf", self.urdf("two_link.urdf"), "--states", states,
+                                           "--no-filter", "--out", out)
+        self.assertEqual(rc, 0, stderr)
+        with open(out) as f:
+            lines = f.read().split("\n")
+        self.assertEqual((len(lines), lines[-1]), (n + 2, ""))
+        rows = [line.split(",") for line in lines[1:-1]]
+        for r in range(n):
+            self.assertEqual(float(rows[r][0]), t[r], "row %d out of place" % r)
+            self.assertEqual(float(rows[r][5]), q1[r], "row %d out of place" % r)
+            for cell in rows[r]:
+                self.assertEqual(cell, "%.17g" % float(cell), "row %d" % r)
+
     def test_help_documents_default_cutoff(self):
         rc, stdout, _ = self.run_tool("--help")
         self.assertEqual(rc, 0)

@@ -12,6 +12,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
+#include <system_error>
+#include <thread>
 
 namespace jk {
 namespace csv {
@@ -234,23 +236,43 @@ bool write(std::FILE *out, const Table &t) {
   header += '\n';
   if (std::fwrite(header.data(), 1, header.size(), out) != header.size()) return false;
   // to_chars with a precision is printf's %.17g, digit for digit, at a
-  // fraction of its cost; rows go into a block written when full
-  constexpr std::size_t kBlock = 1 << 16, kNumber = 32;  // "-1.2345678901234567e-308," is 25
-  std::vector<char> block(kBlock + kNumber * (t.columns.size() + 1));
-  char *const begin = block.data(), *p = begin;
-  for (std::size_t r = 0; r < t.rows(); r++) {
-    for (std::size_t c = 0; c < t.columns.size(); c++) {
-      if (c) *p++ = ',';
-      p = std::to_chars(p, p + kNumber, t.columns[c][r], std::chars_format::general, 17).ptr;
+  // fraction of its cost, yet most of a large write's time: blocks of rows
+  // are formatted on every core, each into its own buffer, and written in
+  // order (the same bytes as one thread); a table of one block starts no
+  // thread
+  constexpr std::size_t kBlockBytes = 2u << 20, kNumber = 32;  // "-1.2345678901234567e-308," is 25
+  const std::size_t ncol = t.columns.size(), rows = t.rows(), row_bytes = kNumber * ncol + 1;
+  const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_bytes);
+  const std::size_t nblock = std::max(1u, std::min(std::thread::hardware_concurrency(), 8u));
+  std::vector<std::vector<char>> block(nblock, std::vector<char>(block_rows * row_bytes));
+  std::vector<std::size_t> used(nblock);
+  auto format = [&](std::size_t k, std::size_t r0) {
+    char *const begin = block[k].data();
+    char *p = begin;
+    for (std::size_t r = r0; r < std::min(rows, r0 + block_rows); r++) {
+      for (std::size_t c = 0; c < ncol; c++) {
+        if (c) *p++ = ',';
+        p = std::to_chars(p, p + kNumber, t.columns[c][r], std::chars_format::general, 17).ptr;
+      }
+      *p++ = '\n';
     }
-    *p++ = '\n';
-    if (static_cast<std::size_t>(p - begin) >= kBlock) {
-      if (std::fwrite(begin, 1, p - begin, out) != static_cast<std::size_t>(p - begin)) return false;
-      p = begin;
+    used[k] = static_cast<std::size_t>(p - begin);
+  };
+  for (std::size_t r0 = 0; r0 < rows; r0 += nblock * block_rows) {
+    const std::size_t n = std::min(nblock, (rows - r0 + block_rows - 1) / block_rows);
+    std::vector<std::thread> workers;
+    for (std::size_t k = 1; k < n; k++) {
+      try {
+        workers.emplace_back(format, k, r0 + k * block_rows);
+      } catch (const std::system_error &) {  // no thread to be had: here, then
+        format(k, r0 + k * block_rows);
+      }
     }
+    format(0, r0);
+    for (std::thread &w : workers) w.join();
+    for (std::size_t k = 0; k < n; k++)
+      if (std::fwrite(block[k].data(), 1, used[k], out) != used[k]) return false;
   }
-  if (p > begin && std::fwrite(begin, 1, p - begin, out) != static_cast<std::size_t>(p - begin))
-    return false;
   return std::fflush(out) == 0 && !std::ferror(out);
 }
 
