@@ -194,7 +194,7 @@ KineticsNode::KineticsNode(ros::NodeHandle nh, ros::NodeHandle pnh, Host host)
         ros::WallDuration(std::max(cfg_.wrench_wait / 4, 1e-3)),
         [this](const ros::SteadyTimerEvent &) {
           const ros::Time now = ros::Time::now();
-          for (size_t i = 0; i < pending_.size(); i++) release_pending(static_cast<int>(i), now, nullptr);
+          release_all_pending(now);
           pipeline_->poll(now);
         });
   master_watch_ = std::thread(&KineticsNode::watch_master, this);
@@ -314,7 +314,7 @@ void KineticsNode::joint_state_cb(const sensor_msgs::JointState::ConstPtr &msg) 
   }
   const ros::Time now = ros::Time::now();
   // wrenches whose frame tf has placed meanwhile go first: this state may need them
-  for (size_t i = 0; i < pending_.size(); i++) release_pending(static_cast<int>(i), now, nullptr);
+  release_all_pending(now);
   report(pipeline_->on_joint_state(*msg, now));
 }
 
@@ -388,6 +388,11 @@ void KineticsNode::release_pending(int input, const ros::Time &now, const ros::T
     if (!try_wrench(input, w.front(), now, expired)) break;
     w.pop();
   }
+}
+
+// every input's waiting messages that tf can place by now
+void KineticsNode::release_all_pending(const ros::Time &now) {
+  for (size_t i = 0; i < pending_.size(); i++) release_pending(static_cast<int>(i), now, nullptr);
 }
 
 bool KineticsNode::base_pose(const ros::Time &t, double p[3], double quat[4], char *why, size_t len) {

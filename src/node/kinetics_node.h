@@ -64,6 +64,7 @@ class KineticsNode : public OutputSink, public BasePoseSource, public SteadyCloc
   bool frame_pose(int input, const geometry_msgs::WrenchStamped &m, double R[9], double p[3]);
   bool try_wrench(int input, const geometry_msgs::WrenchStamped &m, const ros::Time &now, bool force);
   void release_pending(int input, const ros::Time &now, const ros::Time *newest);
+  void release_all_pending(const ros::Time &now);
   void device_cb(const sensor_msgs::JointState::ConstPtr &msg);
   void watchdog_cb(const ros::SteadyTimerEvent &);
   void watch_master();

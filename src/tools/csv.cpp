@@ -243,8 +243,10 @@ bool write(std::FILE *out, const Table &t) {
   constexpr std::size_t kBlockBytes = 2u << 20, kNumber = 32;  // "-1.2345678901234567e-308," is 25
   const std::size_t ncol = t.columns.size(), rows = t.rows(), row_bytes = kNumber * ncol + 1;
   const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_bytes);
-  const std::size_t nblock = std::max(1u, std::min(std::thread::hardware_concurrency(), 8u));
-  std::vector<std::vector<char>> block(nblock, std::vector<char>(block_rows * row_bytes));
+  // buffers for what the table needs: a small one gets one of its own size
+  const std::size_t nblock = std::min<std::size_t>(
+      std::max(1u, std::min(std::thread::hardware_concurrency(), 8u)), (rows + block_rows - 1) / block_rows);
+  std::vector<std::vector<char>> block(nblock, std::vector<char>(std::min(block_rows, rows) * row_bytes));
   std::vector<std::size_t> used(nblock);
   auto format = [&](std::size_t k, std::size_t r0) {
     char *const begin = block[k].data();

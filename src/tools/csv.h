@@ -75,7 +75,8 @@ Table read(const std::string &path);
 
 // Writes t (header, then every row) with 17 significant digits, enough to
 // read every double back exactly; a large table's rows are formatted on
-// every core (std::thread), the bytes the same. Returns false on a write error (errno set).
+// every core (std::thread), the bytes the same. Returns false on a write
+// error (errno set).
 // Throws std::invalid_argument if a name holds ',', '"' or a line break, or
 // columns differ in length.
 bool write(std::FILE *out, const Table &t);
