@@ -16,8 +16,9 @@
 # median and p99, and for the node: RSS and page faults (minor, major) 30 s
 # into phase 1 (after warm-up) and at the end of every phase, and its
 # compute-time histogram (/diagnostics, since the start). Needs a build
-# (scripts/build.sh) and installs stress-ng if it is missing. The ROS master
-# is private, port $JK_SOAK_PORT (default 11611); logs in a temporary
+# (scripts/build.sh) and installs stress-ng (and, for JK_SOAK_PERF=1,
+# linux-perf) if missing. The ROS master is private, port $JK_SOAK_PORT
+# (default 11611); logs in a temporary
 # directory, printed last. JK_SOAK_PERF=1: perf records every page fault of
 # the node after warm-up with its call stack (perf script output in the
 # logs, faults.txt; each fault's innermost frames printed).
@@ -32,10 +33,13 @@ bin=$devel/lib/joint_kinetics
 for exe in jk_latency joint_kinetics_node; do
   [ -x "$bin/$exe" ] || { echo "soak: $bin/$exe is missing: build first (scripts/build.sh)" >&2; exit 1; }
 done
-if ! command -v stress-ng >/dev/null; then
+missing=()
+command -v stress-ng >/dev/null || missing+=(stress-ng)
+[ "${JK_SOAK_PERF:-0}" != 1 ] || command -v perf >/dev/null || missing+=(linux-perf)
+if [ ${#missing[@]} -gt 0 ]; then
   sudo_cmd=()
   [ "$(id -u)" -eq 0 ] || sudo_cmd=(sudo)
-  "${sudo_cmd[@]}" apt-get install -y -q stress-ng >/dev/null
+  "${sudo_cmd[@]}" apt-get install -y -q "${missing[@]}" >/dev/null
 fi
 export PATH=/usr/bin:$PATH
 set +u
