@@ -139,7 +139,12 @@ std::string random_urdf(Random &r, bool serial, int moving_joints) {
     }
     double xyz[3], rpy[3], axis[3] = {0, 0, 0};
     r.box(xyz, 0.5);
-    r.rpy(rpy);
+    // an unrotated origin, as most URDF joints have, with a coordinate axis
+    // below: the core's shorter kernels for those (body_rotaxis)
+    if (r.chance(0.3))
+      rpy[0] = rpy[1] = rpy[2] = 0;
+    else
+      r.rpy(rpy);
     if (r.chance(0.3))
       axis[r.integer(0, 2)] = r.chance(0.5) ? 1 : -1;
     else

@@ -204,6 +204,12 @@ struct jk_model {
   double *link_pos; /* (nlink x 3) link origin in its body frame */
   double *link_rot; /* (nlink x 9) link axes in its body frame */
   char **link_name; /* (nlink) */
+
+  /* (nbody) k + 1 when joint i is revolute about +-e_k and its frame is
+   * not rotated in the parent (body_rot the identity): E is then a rotation
+   * about e_k, which the algorithms apply in 4 products instead of 9. 0
+   * otherwise. After the link arrays: appended in 0.1 (ABI) */
+  int *body_rotaxis;
 };
 
 void jk_model_destroy(jk_model *m);

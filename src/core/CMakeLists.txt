@@ -33,6 +33,9 @@ function(jk_c_library name)
   target_compile_options(${name} PRIVATE
     -Wall -Wextra -Wpedantic -Wmissing-prototypes -Wstrict-prototypes -Wshadow
     -Wdouble-promotion -Wvla)
+  # a * b + c in one rounding where the CPU has FMA (the x86-64-v3 copies of
+  # JK_CLONES, or any aarch64): ISO C mode otherwise keeps them apart
+  target_compile_options(${name} PRIVATE -ffp-contract=fast)
   if(JK_WERROR)
     target_compile_options(${name} PRIVATE -Werror)
   endif()

@@ -160,6 +160,13 @@ int jk_builder_set_mimic(jk_builder *b, const char *joint, const char *master, d
   return JK_OK;
 }
 
+/* exactly the identity (a rotation within rounding of it is not) */
+static int is_identity(const double R[9]) {
+  for (int k = 0; k < 9; k++)
+    if (R[k] != (k % 4 == 0 ? 1.0 : 0.0)) return 0;
+  return 1;
+}
+
 static int check_rotation(const double R[9]) {
   double RtR[9];
   jk33_mulT(RtR, R, R);
@@ -297,6 +304,7 @@ static char *model_layout(jk_arena *a, jk_model *m, size_t names_len) {
   m->link_pos = jk_carve(a, nl * 3 * sizeof(double));
   m->link_rot = jk_carve(a, nl * 9 * sizeof(double));
   m->link_name = jk_carve(a, nl * sizeof(char *));
+  m->body_rotaxis = jk_carve(a, nb * sizeof(int));
   return jk_carve(a, names_len + 1); /* name pool */
 }
 
@@ -533,6 +541,9 @@ jk_model *jk_builder_finish(jk_builder *b) {
       for (int k = 0; k < 3; k++)
         if (fabs(def->axis[k]) == 1 && def->axis[(k + 1) % 3] == 0 && def->axis[(k + 2) % 3] == 0)
           m->body_axis_code[body] = def->axis[k] > 0 ? k + 1 : -(k + 1);
+      int code = m->body_axis_code[body];
+      if (def->joint_type == JK_JOINT_REVOLUTE && code && is_identity(R))
+        m->body_rotaxis[body] = code > 0 ? code : -code;
       if (def->joint_type == JK_JOINT_PLANAR) plane_axes(m->body_plane + 6 * body, def->axis);
       m->body_jntname[body] = pool + r->jname_off;
       /* the nearest ancestor coordinate for the sparse factorisation */

@@ -58,6 +58,27 @@ void jk_axis_angle(double R[9], const double axis[3], double angle);
 /* eigenvalues of a symmetric 3x3 (xx yy zz xy xz yz; cyclic Jacobi, setup only) */
 void jk_sym_eig(double ev[3], const double I[6]);
 
+/* a hot helper whose constant arguments must reach its body */
+#if defined(__GNUC__)
+#define JK_INLINE inline __attribute__((always_inline))
+#else
+#define JK_INLINE inline
+#endif
+
+/* the axes after k in cyclic order: e_k x e_next[k] = e_next[k + 1] */
+static const int jk_axis_next[5] = {1, 2, 0, 1, 2};
+
+/* S_k . f, S_k the k-th column of body i's motion subspace: a signed
+ * component of f for a revolute joint about a coordinate axis */
+static JK_INLINE double jk_S_dot(const jk_model *m, const jk_data *d, int i, int k,
+                                 const double f[6]) {
+  int code = m->body_axis_code[i];
+  if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code)
+    return code > 0 ? f[code - 1] : -f[-code - 1];
+  const double *S = d->S + 6 * (m->body_dofadr[i] + k);
+  return S[0] * f[0] + S[1] * f[1] + S[2] * f[2] + S[3] * f[3] + S[4] * f[4] + S[5] * f[5];
+}
+
 /* world pose of a body from its parent's (Rp, op) and E, r:
  * x_world = Rp (E^T x + r) + op */
 static inline void jk_world_pose(double R[9], double o[3], const double Rp[9], const double op[3],
@@ -71,23 +92,44 @@ static inline void jk_world_pose(double R[9], double o[3], const double Rp[9], c
   for (int a = 0; a < 3; a++) o[a] = op[a] + t[a];
 }
 
-/* motion transform: res = X m (child coords from parent coords) */
-static inline void jkX_motion(double res[6], const double E[9], const double r[3],
-                              const double mv[6]) {
+/* res = E x (transpose: E^T x). k >= 0: E is a rotation about e_k, read
+ * from E as jk_joint_kinematics writes it (rows i1, i2 = c e_i1 + s e_i2,
+ * c e_i2 - s e_i1; row k = e_k), in 4 products; k < 0: any E */
+static JK_INLINE void jk_rot_apply(double res[3], const double E[9], int k, int transpose,
+                                   const double x[3]) {
+  if (k < 0) {
+    if (transpose)
+      jk3_mulT(res, E, x);
+    else
+      jk3_mul(res, E, x);
+    return;
+  }
+  int i1 = jk_axis_next[k], i2 = jk_axis_next[k + 1];
+  double c = E[4 * i1], s = transpose ? -E[3 * i1 + i2] : E[3 * i1 + i2];
+  double a = c * x[i1] + s * x[i2], b = c * x[i2] - s * x[i1];
+  res[k] = x[k];
+  res[i1] = a;
+  res[i2] = b;
+}
+/* motion transform: res = X m (child coords from parent coords); k as for
+ * jk_rot_apply */
+static JK_INLINE void jkX_motion_k(double res[6], const double E[9], int k, const double r[3],
+                                   const double mv[6]) {
   double t[3], rw[3];
   jk3_cross(rw, r, mv);
   t[0] = mv[3] - rw[0];
   t[1] = mv[4] - rw[1];
   t[2] = mv[5] - rw[2];
-  jk3_mul(res, E, mv);
-  jk3_mul(res + 3, E, t);
+  jk_rot_apply(res, E, k, 0, mv);
+  jk_rot_apply(res + 3, E, k, 0, t);
 }
-/* force transform to the parent: res = X^T f (parent coords from child coords) */
-static inline void jkXT_force(double res[6], const double E[9], const double r[3],
-                              const double f[6]) {
+/* force transform to the parent: res = X^T f (parent coords from child
+ * coords); k as for jk_rot_apply */
+static JK_INLINE void jkXT_force_k(double res[6], const double E[9], int k, const double r[3],
+                                   const double f[6]) {
   double n[3], fp[3], rf[3];
-  jk3_mulT(n, E, f);
-  jk3_mulT(fp, E, f + 3);
+  jk_rot_apply(n, E, k, 1, f);
+  jk_rot_apply(fp, E, k, 1, f + 3);
   jk3_cross(rf, r, fp);
   res[0] = n[0] + rf[0];
   res[1] = n[1] + rf[1];
@@ -95,6 +137,36 @@ static inline void jkXT_force(double res[6], const double E[9], const double r[3
   res[3] = fp[0];
   res[4] = fp[1];
   res[5] = fp[2];
+}
+static inline void jkX_motion(double res[6], const double E[9], const double r[3],
+                              const double mv[6]) {
+  jkX_motion_k(res, E, -1, r, mv);
+}
+static inline void jkXT_force(double res[6], const double E[9], const double r[3],
+                              const double f[6]) {
+  jkXT_force_k(res, E, -1, r, f);
+}
+/* X m and X^T f of body i (parent to body), by the shortest kernel for it
+ * (a switch, so that the kernels see a constant axis) */
+static JK_INLINE void jk_body_motion(const jk_model *m, const jk_data *d, int i, double res[6],
+                                     const double mv[6]) {
+  const double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i;
+  switch (m->body_rotaxis[i]) {
+    case 1: jkX_motion_k(res, E, 0, r, mv); break;
+    case 2: jkX_motion_k(res, E, 1, r, mv); break;
+    case 3: jkX_motion_k(res, E, 2, r, mv); break;
+    default: jkX_motion_k(res, E, -1, r, mv); break;
+  }
+}
+static JK_INLINE void jk_body_force_to_parent(const jk_model *m, const jk_data *d, int i,
+                                              double res[6], const double f[6]) {
+  const double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i;
+  switch (m->body_rotaxis[i]) {
+    case 1: jkXT_force_k(res, E, 0, r, f); break;
+    case 2: jkXT_force_k(res, E, 1, r, f); break;
+    case 3: jkXT_force_k(res, E, 2, r, f); break;
+    default: jkXT_force_k(res, E, -1, r, f); break;
+  }
 }
 /* motion vector from body coords to world coords, body pose R, p */
 static inline void jk_motion_to_world(double res[6], const double R[9], const double p[3],
@@ -225,6 +297,10 @@ int jk_check_fext(const jk_model *m, jk_data *d, const double *fext);
 /* validates q (finite, quaternions of unit norm) */
 int jk_check_q(const jk_model *m, jk_data *d, const double *q);
 
+/* the parts of d->Xrot, Xpos and S that no q changes (revolute joints about
+ * a coordinate axis: r, S, and E's fixed row for those of body_rotaxis),
+ * written once by jk_data_create; jk_joint_kinematics writes the rest */
+void jk_kinematics_constants(const jk_model *m, jk_data *d);
 /* jk_kinematics without the world poses (d->Xrot, Xpos, S only) */
 int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
 
@@ -290,9 +366,18 @@ static inline void jk_stack_free(jk_data *d, size_t mark) { d->pstack = mark; }
 
 /* x * 0 is 0 for finite x and NaN for NaN or Inf: one branch for the array */
 static inline int jk_vec_finite(const double *x, int n) {
-  double s = 0;
-  for (int i = 0; i < n; i++) s += x[i] * 0.0;
-  return s == 0;
+  /* four sums, so that the adds need not wait on each other (and pair into
+   * vector lanes) */
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0;
+  int i = 0;
+  for (; i + 4 <= n; i += 4) {
+    s0 += x[i] * 0.0;
+    s1 += x[i + 1] * 0.0;
+    s2 += x[i + 2] * 0.0;
+    s3 += x[i + 3] * 0.0;
+  }
+  for (; i < n; i++) s0 += x[i] * 0.0;
+  return (s0 + s1) + (s2 + s3) == 0;
 }
 
 #endif

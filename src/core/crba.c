@@ -10,7 +10,7 @@ int jk_crba(const jk_model *m, jk_data *d, const double *q) {
   return JK_OK;
 }
 
-void jk_crba_pass(const jk_model *m, jk_data *d) {
+JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
   int nb = m->nbody, nv = m->nv;
   /* composite inertias (m, h, I) per body, in body coords: 10 per body */
   size_t mark = jk_stack_mark(d);
@@ -31,15 +31,15 @@ void jk_crba_pass(const jk_model *m, jk_data *d) {
       jk_inertia_mul(F, c[0], c + 1, c + 4, d->S + 6 * (adr + k));
       int row = adr + k;
       for (int kk = 0; kk <= k; kk++) {
-        double x = jk6_dot(d->S + 6 * (adr + kk), F);
+        double x = jk_S_dot(m, d, i, kk, F);
         d->M[row * nv + adr + kk] = d->M[(adr + kk) * nv + row] = x;
       }
       for (int j = i; m->body_parent[j] > 0; j = m->body_parent[j]) {
-        jkXT_force(Ft, d->Xrot + 9 * j, d->Xpos + 3 * j, F);
+        jk_body_force_to_parent(m, d, j, Ft, F);
         memcpy(F, Ft, sizeof F);
         int pj = m->body_parent[j], pa = m->body_dofadr[pj];
         for (int kk = 0; kk < m->body_nv[pj]; kk++) {
-          double x = jk6_dot(d->S + 6 * (pa + kk), F);
+          double x = jk_S_dot(m, d, pj, kk, F);
           d->M[row * nv + pa + kk] = d->M[(pa + kk) * nv + row] = x;
         }
       }

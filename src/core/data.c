@@ -57,6 +57,7 @@ jk_data *jk_data_create(const jk_model *m) {
   a.base = block + head;
   a.used = 0;
   data_layout(&a, d, m);
+  jk_kinematics_constants(m, d);
   return d;
 }
 

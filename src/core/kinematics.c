@@ -1,6 +1,7 @@
 /* Forward kinematics: joint transforms, parent-to-child transforms, world
  * poses and motion subspaces. */
 #include <assert.h>
+#include <stdint.h>
 
 #include "core.h"
 #include "jk/dynamics.h"
@@ -71,9 +72,9 @@ void jk_joint_cJ(const jk_model *m, const jk_data *d, int i, const double *qd_i,
 
 /* E = (Rt Rot(e_k, angle))^T, s and c the angle's sine and cosine: the
  * rotation only mixes two columns of Rt */
-static void revolute_axis_aligned(double E[9], const double Rt[9], int code, double s, double c) {
-  static const int next[5] = {1, 2, 0, 1, 2};
-  int k = (code > 0 ? code : -code) - 1, i1 = next[k], i2 = next[k + 1];
+static JK_INLINE void revolute_axis_aligned(double E[9], const double Rt[9], int code, double s,
+                                            double c) {
+  int k = (code > 0 ? code : -code) - 1, i1 = jk_axis_next[k], i2 = jk_axis_next[k + 1];
   if (code < 0) s = -s;
   for (int e = 0; e < 3; e++) {
     double a = Rt[3 * e + i1], b = Rt[3 * e + i2];
@@ -83,11 +84,16 @@ static void revolute_axis_aligned(double E[9], const double Rt[9], int code, dou
   }
 }
 
-/* c[0] + z (c[1] + z (... c[n-1])) */
-static inline double horner(double z, const double *c, int n) {
-  double p = c[n - 1];
-  for (int k = n - 2; k >= 0; k--) p = c[k] + z * p;
-  return p;
+/* c[0] + c[1] z + ... + c[7] z^7 and the same to c[8] z^8, by Estrin's
+ * scheme: pairs, then pairs of pairs, so that the products do not wait on
+ * each other as they do in Horner's */
+static inline double estrin8(double z, double z2, double z4, const double *c) {
+  double a = (c[0] + c[1] * z) + z2 * (c[2] + c[3] * z);
+  double b = (c[4] + c[5] * z) + z2 * (c[6] + c[7] * z);
+  return a + z4 * b;
+}
+static inline double estrin9(double z, double z2, double z4, const double *c) {
+  return estrin8(z, z2, z4, c) + (z4 * z4) * c[8];
 }
 
 JK_CLONES void jk_sincos(const double *x, int n, double *s, double *c) {
@@ -117,30 +123,56 @@ JK_CLONES void jk_sincos(const double *x, int n, double *s, double *c) {
                                      1.0 / 20922789888000.0,
                                      -1.0 / 6402373705728000.0};
   for (int i = 0; i < n; i++) {
-    double kd = (x[i] * two_over_pi + round) - round;
-    double r = ((x[i] - kd * p1) - kd * p2) - kd * p3, z = r * r;
-    double sr = r + r * z * horner(z, sin_coef, 8), cr = 1.0 + z * horner(z, cos_coef, 9);
-    /* the quadrant in exact floating arithmetic (no branch, so the loop
-     * vectorizes): odd = k mod 2, sin's sign (-1)^floor(k/2), cos's
-     * (-1)^floor((k+1)/2) */
-    double odd = fabs(kd - 2.0 * ((kd * 0.5 + round) - round));
-    double hs = (kd - odd) * 0.5, hc = (kd + odd) * 0.5;
-    double ps = fabs(hs - 2.0 * ((hs * 0.5 + round) - round));
-    double pc = fabs(hc - 2.0 * ((hc * 0.5 + round) - round));
-    s[i] = (1.0 - 2.0 * ps) * (odd * cr + (1.0 - odd) * sr);
-    c[i] = (1.0 - 2.0 * pc) * (odd * sr + (1.0 - odd) * cr);
+    double big = x[i] * two_over_pi + round, kd = big - round;
+    double r = ((x[i] - kd * p1) - kd * p2) - kd * p3, z = r * r, z2 = z * z, z4 = z2 * z2;
+    double sr = r + r * z * estrin8(z, z2, z4, sin_coef);
+    double cr = 1.0 + z * estrin9(z, z2, z4, cos_coef);
+    /* the quadrant from the bits (no branch, so the loop vectorizes): big
+     * = 1.5 2^52 + k holds k mod 4 in its lowest bits; odd k swaps sine and
+     * cosine, and the signs are (-1)^floor(k/2) and (-1)^floor((k+1)/2) */
+    uint64_t kb, sb, cb;
+    memcpy(&kb, &big, sizeof kb);
+    double sv = (kb & 1) ? cr : sr, cv = (kb & 1) ? sr : cr;
+    memcpy(&sb, &sv, sizeof sb);
+    memcpy(&cb, &cv, sizeof cb);
+    sb ^= (kb & 2) << 62;
+    cb ^= ((kb + 1) & 2) << 62;
+    memcpy(s + i, &sb, sizeof sb);
+    memcpy(c + i, &cb, sizeof cb);
   }
-  for (int i = 0; i < n; i++)
-    if (!(fabs(x[i]) <= 1e5)) {
-      s[i] = sin(x[i]);
-      c[i] = cos(x[i]);
-    }
+  /* the rare large argument: one vector test, then libm for those */
+  int large = 0;
+  for (int i = 0; i < n; i++) large |= !(fabs(x[i]) <= 1e5);
+  if (large)
+    for (int i = 0; i < n; i++)
+      if (!(fabs(x[i]) <= 1e5)) {
+        s[i] = sin(x[i]);
+        c[i] = cos(x[i]);
+      }
 }
 
 /* bodies whose joint sines and cosines are taken together (jk_sincos) */
 #define JK_SINCOS_CHUNK 16
 
-int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q) {
+void jk_kinematics_constants(const jk_model *m, jk_data *d) {
+  for (int i = 1; i < m->nbody; i++) {
+    if (m->body_jnttype[i] != JK_JOINT_REVOLUTE || !m->body_axis_code[i]) continue;
+    const double *a = m->body_axis + 3 * i;
+    double *E = d->Xrot + 9 * i, *S = d->S + 6 * m->body_dofadr[i];
+    memcpy(d->Xpos + 3 * i, m->body_pos + 3 * i, 3 * sizeof(double));
+    S[0] = a[0];
+    S[1] = a[1];
+    S[2] = a[2];
+    S[3] = S[4] = S[5] = 0;
+    int ax = m->body_rotaxis[i];
+    if (ax) {
+      memset(E, 0, 9 * sizeof(double));
+      E[4 * (ax - 1)] = 1;
+    }
+  }
+}
+
+JK_CLONES int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q) {
   if (!m || !d) return JK_E_ARG;
   int rc = jk_check_q(m, d, q);
   if (rc) return rc;
@@ -158,16 +190,20 @@ int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q) {
       int i = i0 + k;
       const double *Rt = m->body_rot + 9 * i, *pt = m->body_pos + 3 * i;
       double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i, *S = d->S + 6 * m->body_dofadr[i];
-      int code = m->body_axis_code[i];
+      int code = m->body_axis_code[i], ax = m->body_rotaxis[i];
+      /* the common cases, without the general rotation product; r and S are
+       * constant for them (jk_kinematics_constants) */
+      if (ax) {
+        /* E a rotation about e_k: four entries change */
+        int i1 = jk_axis_next[ax - 1], i2 = jk_axis_next[ax];
+        double sg = code > 0 ? sn[k] : -sn[k];
+        E[4 * i1] = E[4 * i2] = cs[k];
+        E[3 * i1 + i2] = sg;
+        E[3 * i2 + i1] = -sg;
+        continue;
+      }
       if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code) {
-        /* the common case, without the general rotation product */
-        const double *a = m->body_axis + 3 * i;
         revolute_axis_aligned(E, Rt, code, sn[k], cs[k]);
-        memcpy(r, pt, 3 * sizeof(double));
-        S[0] = a[0];
-        S[1] = a[1];
-        S[2] = a[2];
-        S[3] = S[4] = S[5] = 0;
         continue;
       }
       double RJ[9], pJ[3], R[9], t[3];

@@ -12,10 +12,97 @@ static int check_inputs(const jk_model *m, jk_data *d, const double *qd, const d
   return rc;
 }
 
+/* w += s e_k and, for the terms v x (s e_k), c[i1] += s w[i2], c[i2] -= s w[i1]:
+ * constant indices once inlined, so that the vectors stay in registers */
+static inline void axis_terms(double x[6], double y[6], const double w[6], int k, int i1, int i2,
+                              double sqd, double sqdd) {
+  x[k] += sqd;
+  y[k] += sqdd;
+  y[i1] += w[i2] * sqd;
+  y[i2] -= w[i1] * sqd;
+  y[3 + i1] += w[3 + i2] * sqd;
+  y[3 + i2] -= w[3 + i1] * sqd;
+}
+
+/* one body of the forward pass: its velocity, acceleration and net force
+ * from its parent's vp, ap (has_v: qd given, else v = 0 throughout) */
+static JK_INLINE void forward_body(const jk_model *m, const jk_data *d, int i, const double *qd,
+                                   const double *qdd, const double *fext, int has_v,
+                                   const double vp[6], const double ap[6], double vo[6],
+                                   double ao[6], double fo[6]) {
+  int nd = m->body_nv[i], adr = m->body_dofadr[i], code = m->body_axis_code[i];
+  const double *S = d->S + 6 * adr;
+  double vi[6] = {0}, ai[6], fi[6];
+  if (has_v) jk_body_motion(m, d, i, vi, vp);
+  jk_body_motion(m, d, i, ai, ap);
+  if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code) {
+    /* S = [sign e_k; 0]: v += S qd, a += S qdd + v x (S qd) */
+    double sg = code > 0 ? 1.0 : -1.0;
+    double sqd = has_v ? sg * qd[adr] : 0, sqdd = qdd ? sg * qdd[adr] : 0;
+    switch (code > 0 ? code : -code) {
+      case 1: axis_terms(vi, ai, vi, 0, 1, 2, sqd, sqdd); break;
+      case 2: axis_terms(vi, ai, vi, 1, 2, 0, sqd, sqdd); break;
+      default: axis_terms(vi, ai, vi, 2, 0, 1, sqd, sqdd); break;
+    }
+  } else if (m->body_jnttype[i] == JK_JOINT_REVOLUTE) {
+    /* S = [axis; 0]: v += S qd, a += S qdd + v x (S qd) */
+    double qdk = has_v ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0, t[3], c[3];
+    for (int e = 0; e < 3; e++) {
+      vi[e] += S[e] * qdk;
+      ai[e] += S[e] * qddk;
+    }
+    jk3_cross(t, vi, S);
+    jk3_cross(c, vi + 3, S);
+    for (int e = 0; e < 3; e++) {
+      ai[e] += t[e] * qdk;
+      ai[3 + e] += c[e] * qdk;
+    }
+  } else if (m->body_jnttype[i] == JK_JOINT_PRISMATIC) {
+    /* S = [0; axis] */
+    double qdk = has_v ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0, t[3];
+    for (int e = 0; e < 3; e++) {
+      vi[3 + e] += S[3 + e] * qdk;
+      ai[3 + e] += S[3 + e] * qddk;
+    }
+    jk3_cross(t, vi, S + 3);
+    for (int e = 0; e < 3; e++) ai[3 + e] += t[e] * qdk;
+  } else {
+    double vJ[6] = {0}, cJ[6], c[6];
+    for (int k = 0; k < nd; k++) {
+      double qdk = has_v ? qd[adr + k] : 0, qddk = qdd ? qdd[adr + k] : 0;
+      for (int e = 0; e < 6; e++) {
+        vJ[e] += S[6 * k + e] * qdk;
+        ai[e] += S[6 * k + e] * qddk;
+      }
+    }
+    for (int e = 0; e < 6; e++) vi[e] += vJ[e];
+    jk_joint_cJ(m, d, i, has_v ? qd + adr : NULL, cJ);
+    jk_cross_motion(c, vi, vJ);
+    for (int e = 0; e < 6; e++) ai[e] += c[e] + cJ[e];
+  }
+  double mass = m->body_mass[i];
+  const double *h = m->body_mcom + 3 * i, *I = m->body_inertia + 6 * i;
+  jk_inertia_mul(fi, mass, h, I, ai);
+  if (has_v) {
+    double Iv[6], c[6];
+    jk_inertia_mul(Iv, mass, h, I, vi);
+    jk_cross_force(c, vi, Iv);
+    for (int e = 0; e < 6; e++) fi[e] += c[e];
+  }
+  if (fext)
+    for (int e = 0; e < 6; e++) fi[e] -= fext[6 * i + e];
+  for (int e = 0; e < 6; e++) {
+    vo[e] = vi[e];
+    ao[e] = ai[e];
+    fo[e] = fi[e];
+  }
+}
+
 /* RBDA Table 5.1; gravity enters as the base acceleration -g when use_gravity */
-void jk_rnea_pass(const jk_model *m, const jk_data *d, const double *qd, const double *qdd,
-                  const double *fext, int use_gravity, double *tau, double *v, double *a,
-                  double *f) {
+JK_CLONES void jk_rnea_pass(const jk_model *m, const jk_data *d, const double *qd,
+                            const double *qdd, const double *fext, int use_gravity,
+                            double *restrict tau, double *restrict v, double *restrict a,
+                            double *restrict f) {
   memset(v, 0, 6 * sizeof(double));
   memset(a, 0, 6 * sizeof(double));
   if (use_gravity) {
@@ -23,74 +110,26 @@ void jk_rnea_pass(const jk_model *m, const jk_data *d, const double *qd, const d
     a[4] = -m->gravity[1];
     a[5] = -m->gravity[2];
   }
-  /* forward: velocities, accelerations and the net force of each body,
-   * computed in locals (no aliasing with the arrays) and stored once */
+  /* forward: velocities, accelerations and the net force of each body; the
+   * two copies let the compiler drop the velocity terms when qd is NULL */
   for (int i = 1; i < m->nbody; i++) {
-    int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    const double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i, *S = d->S + 6 * adr;
-    double vi[6], ai[6], fi[6], Iv[6], c[6];
-    jkX_motion(vi, E, r, v + 6 * p);
-    jkX_motion(ai, E, r, a + 6 * p);
-    if (m->body_jnttype[i] == JK_JOINT_REVOLUTE) {
-      /* S = [axis; 0]: v += S qd, a += S qdd + v x (S qd) */
-      double qdk = qd ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0, t[3];
-      for (int e = 0; e < 3; e++) {
-        vi[e] += S[e] * qdk;
-        ai[e] += S[e] * qddk;
-      }
-      jk3_cross(t, vi, S);
-      jk3_cross(c, vi + 3, S);
-      for (int e = 0; e < 3; e++) {
-        ai[e] += t[e] * qdk;
-        ai[3 + e] += c[e] * qdk;
-      }
-    } else if (m->body_jnttype[i] == JK_JOINT_PRISMATIC) {
-      /* S = [0; axis] */
-      double qdk = qd ? qd[adr] : 0, qddk = qdd ? qdd[adr] : 0, t[3];
-      for (int e = 0; e < 3; e++) {
-        vi[3 + e] += S[3 + e] * qdk;
-        ai[3 + e] += S[3 + e] * qddk;
-      }
-      jk3_cross(t, vi, S + 3);
-      for (int e = 0; e < 3; e++) ai[3 + e] += t[e] * qdk;
-    } else {
-      double vJ[6] = {0};
-      for (int k = 0; k < nd; k++) {
-        double qdk = qd ? qd[adr + k] : 0, qddk = qdd ? qdd[adr + k] : 0;
-        for (int e = 0; e < 6; e++) {
-          vJ[e] += S[6 * k + e] * qdk;
-          ai[e] += S[6 * k + e] * qddk;
-        }
-      }
-      for (int e = 0; e < 6; e++) vi[e] += vJ[e];
-      double cJ[6];
-      jk_joint_cJ(m, d, i, qd ? qd + adr : NULL, cJ);
-      jk_cross_motion(c, vi, vJ);
-      for (int e = 0; e < 6; e++) ai[e] += c[e] + cJ[e];
-    }
-    double mass = m->body_mass[i];
-    const double *h = m->body_mcom + 3 * i, *I = m->body_inertia + 6 * i;
-    jk_inertia_mul(fi, mass, h, I, ai);
-    if (qd) {
-      jk_inertia_mul(Iv, mass, h, I, vi);
-      jk_cross_force(c, vi, Iv);
-      for (int e = 0; e < 6; e++) fi[e] += c[e];
-    }
-    if (fext)
-      for (int e = 0; e < 6; e++) fi[e] -= fext[6 * i + e];
-    memcpy(v + 6 * i, vi, sizeof vi);
-    memcpy(a + 6 * i, ai, sizeof ai);
-    memcpy(f + 6 * i, fi, sizeof fi);
+    int p = m->body_parent[i];
+    if (qd)
+      forward_body(m, d, i, qd, qdd, fext, 1, v + 6 * p, a + 6 * p, v + 6 * i, a + 6 * i,
+                   f + 6 * i);
+    else
+      forward_body(m, d, i, qd, qdd, fext, 0, v + 6 * p, a + 6 * p, v + 6 * i, a + 6 * i,
+                   f + 6 * i);
   }
   /* backward: efforts, and each body's force passed on to its parent */
   memset(f, 0, 6 * sizeof(double));
   for (int i = m->nbody - 1; i > 0; i--) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    const double *fi = f + 6 * i, *S = d->S + 6 * adr;
-    for (int k = 0; k < nd; k++) tau[adr + k] = jk6_dot(S + 6 * k, fi);
+    const double *fi = f + 6 * i;
+    for (int k = 0; k < nd; k++) tau[adr + k] = jk_S_dot(m, d, i, k, fi);
     if (p > 0) {
       double fp[6];
-      jkXT_force(fp, d->Xrot + 9 * i, d->Xpos + 3 * i, fi);
+      jk_body_force_to_parent(m, d, i, fp, fi);
       for (int e = 0; e < 6; e++) f[6 * p + e] += fp[e];
     }
   }
