@@ -45,6 +45,12 @@ jk_c_library(jk_core
   errors.c rotation.c builder.c model.c data.c kinematics.c rnea.c crba.c aba.c
   coriolis.c induced.c energy.c integrate.c filter.c mimic.c)
 target_link_libraries(jk_core PUBLIC m)
+# GCC's straight-line vectorizer pairs the 3-vector arithmetic of these
+# tree walks into 2-lane vectors and back, which costs more than it saves:
+# jk_crba 10-15 % and jk_aba 3-6 % faster without it (jk_rnea unchanged)
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(crba.c aba.c PROPERTIES COMPILE_OPTIONS -fno-tree-slp-vectorize)
+endif()
 
 # The estimator (include/jk/estimator.h): the node's causal pipeline for a
 # control loop, its own library on jk_core: a loop that calls only the

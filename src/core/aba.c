@@ -164,24 +164,15 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd, con
   memset(V, 0, 6 * sizeof(double));
   for (int i = 1; i < nb; i++) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    int revolute = m->body_jnttype[i] == JK_JOINT_REVOLUTE;
     double *restrict R = d->xrot + 9 * i, *restrict o = d->xpos + 3 * i;
     double *restrict Vi = V + 6 * i, *restrict ci = c + 6 * i, *restrict pAi = pA + 6 * i;
     const double *Vp = V + 6 * p;
     double vJ[6] = {0}, Iv[6], h[3], I[6];
-    jk_world_pose(R, o, d->xrot + 9 * p, d->xpos + 3 * p, d->Xrot + 9 * i, d->Xpos + 3 * i);
-    for (int k = 0; k < nd; k++) {
-      double *restrict s = Sw + 6 * (adr + k);
-      const double *sb = d->S + 6 * (adr + k);
-      if (revolute) { /* S = [axis; 0] */
-        jk3_mul(s, R, sb);
-        jk3_cross(s + 3, o, s);
-      } else {
-        jk_motion_to_world(s, R, o, sb);
-      }
-      if (qd)
-        for (int e = 0; e < 6; e++) vJ[e] += s[e] * qd[adr + k];
-    }
+    jk_body_world_pose(m, d, i, R, o, d->xrot + 9 * p, d->xpos + 3 * p);
+    jk_body_world_S(m, d, i, R, o, Sw + 6 * adr);
+    if (qd)
+      for (int k = 0; k < nd; k++)
+        for (int e = 0; e < 6; e++) vJ[e] += Sw[6 * (adr + k) + e] * qd[adr + k];
     for (int e = 0; e < 6; e++) Vi[e] = Vp[e] + vJ[e];
     /* dS/dt = V x S (+ the body-frame rate of S for planar joints), and
      * Vi x vJ = Vp x vJ */

@@ -79,19 +79,6 @@ static JK_INLINE double jk_S_dot(const jk_model *m, const jk_data *d, int i, int
   return S[0] * f[0] + S[1] * f[1] + S[2] * f[2] + S[3] * f[3] + S[4] * f[4] + S[5] * f[5];
 }
 
-/* world pose of a body from its parent's (Rp, op) and E, r:
- * x_world = Rp (E^T x + r) + op */
-static inline void jk_world_pose(double R[9], double o[3], const double Rp[9], const double op[3],
-                                 const double E[9], const double r[3]) {
-  double t[3];
-  for (int a = 0; a < 3; a++)
-    for (int b = 0; b < 3; b++)
-      R[3 * a + b] =
-          Rp[3 * a] * E[3 * b] + Rp[3 * a + 1] * E[3 * b + 1] + Rp[3 * a + 2] * E[3 * b + 2];
-  jk3_mul(t, Rp, r);
-  for (int a = 0; a < 3; a++) o[a] = op[a] + t[a];
-}
-
 /* res = E x (transpose: E^T x). k >= 0: E is a rotation about e_k, read
  * from E as jk_joint_kinematics writes it (rows i1, i2 = c e_i1 + s e_i2,
  * c e_i2 - s e_i1; row k = e_k), in 4 products; k < 0: any E */
@@ -168,6 +155,22 @@ static JK_INLINE void jk_body_force_to_parent(const jk_model *m, const jk_data *
     default: jkXT_force_k(res, E, -1, r, f); break;
   }
 }
+/* world pose R, o of body i from its parent's Rp, op and d->Xrot, Xpos:
+ * x_world = Rp (E^T x + r) + op; row a of R is E applied to row a of Rp */
+static JK_INLINE void jk_body_world_pose(const jk_model *m, const jk_data *d, int i, double R[9],
+                                         double o[3], const double Rp[9], const double op[3]) {
+  const double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i;
+  int k = m->body_rotaxis[i] - 1;
+  for (int a = 0; a < 3; a++) switch (k) {
+      case 0: jk_rot_apply(R + 3 * a, E, 0, 0, Rp + 3 * a); break;
+      case 1: jk_rot_apply(R + 3 * a, E, 1, 0, Rp + 3 * a); break;
+      case 2: jk_rot_apply(R + 3 * a, E, 2, 0, Rp + 3 * a); break;
+      default: jk_rot_apply(R + 3 * a, E, -1, 0, Rp + 3 * a); break;
+    }
+  double t[3];
+  jk3_mul(t, Rp, r);
+  for (int a = 0; a < 3; a++) o[a] = op[a] + t[a];
+}
 /* motion vector from body coords to world coords, body pose R, p */
 static inline void jk_motion_to_world(double res[6], const double R[9], const double p[3],
                                       const double mv[6]) {
@@ -178,6 +181,18 @@ static inline void jk_motion_to_world(double res[6], const double R[9], const do
   res[3] += pw[0];
   res[4] += pw[1];
   res[5] += pw[2];
+}
+/* body i's motion subspace columns in world coordinates (about the world
+ * origin), Sw (nv_i x 6), from its world pose R, o */
+static JK_INLINE void jk_body_world_S(const jk_model *m, const jk_data *d, int i, const double R[9],
+                                      const double o[3], double *Sw) {
+  const double *S = d->S + 6 * m->body_dofadr[i];
+  if (m->body_jnttype[i] == JK_JOINT_REVOLUTE) { /* S = [axis; 0] */
+    jk3_mul(Sw, R, S);
+    jk3_cross(Sw + 3, o, Sw);
+    return;
+  }
+  for (int k = 0; k < m->body_nv[i]; k++) jk_motion_to_world(Sw + 6 * k, R, o, S + 6 * k);
 }
 /* force vector from body coords to world coords (about the world origin) */
 static inline void jk_force_to_world(double res[6], const double R[9], const double p[3],
@@ -255,13 +270,10 @@ static inline void jk_sym_rotate(double out[6], const double R[9], const double 
   }
 }
 
-static inline void jk_inertia_to_parent(double h_out[3], double I_out[6], double m,
-                                        const double h[3], const double I[6], const double R[9],
-                                        const double p[3]) {
-  double hr[3], Ir[6];
-  jk3_mul(hr, R, h);
-  jk_sym_rotate(Ir, R, I);
-  /* parallel axis from the child origin to the parent origin */
+/* the parallel-axis shift of an inertia (m, h, I) given in the parent's
+ * axes but about the child origin, by p (the child origin in the parent) */
+static inline void jk_inertia_shift(double h_out[3], double I_out[6], double m, const double hr[3],
+                                    const double Ir[6], const double p[3]) {
   double hp = jk3_dot(hr, p), pp = jk3_dot(p, p);
   double diag = 2 * hp + m * pp;
   I_out[0] = Ir[0] + diag - 2 * hr[0] * p[0] - m * p[0] * p[0];
@@ -273,6 +285,56 @@ static inline void jk_inertia_to_parent(double h_out[3], double I_out[6], double
   h_out[0] = hr[0] + m * p[0];
   h_out[1] = hr[1] + m * p[1];
   h_out[2] = hr[2] + m * p[2];
+}
+
+/* (m, h, I) about a child's origin in its axes -> about the parent's origin
+ * in the parent's axes, the child's pose in the parent being R, p */
+static inline void jk_inertia_to_parent(double h_out[3], double I_out[6], double m,
+                                        const double h[3], const double I[6], const double R[9],
+                                        const double p[3]) {
+  double hr[3], Ir[6];
+  jk3_mul(hr, R, h);
+  jk_sym_rotate(Ir, R, I);
+  jk_inertia_shift(h_out, I_out, m, hr, Ir, p);
+}
+
+/* jk_inertia_to_parent for body i (R = E^T, p = r): for a rotation about
+ * e_k (body_rotaxis) E^T F E in 24 products instead of 45 */
+static JK_INLINE void jk_inertia_to_parent_k(double h_out[3], double I_out[6], double m,
+                                             const double h[3], const double I[6],
+                                             const double E[9], int k, const double p[3]) {
+  double hr[3], Ir[6], F[9], At[9], O[9];
+  jk_rot_apply(hr, E, k, 1, h);
+  jk_sym_full(F, I);
+  /* A = E^T F has columns E^T F_b (F symmetric: its rows), kept as the
+   * rows of At = A^T; then E^T F E = E^T At, symmetric, so its row j is E^T
+   * (column j of At) */
+  for (int b = 0; b < 3; b++) jk_rot_apply(At + 3 * b, E, k, 1, F + 3 * b);
+  for (int j = 0; j < 3; j++) {
+    double col[3] = {At[j], At[3 + j], At[6 + j]};
+    jk_rot_apply(O + 3 * j, E, k, 1, col);
+  }
+  Ir[0] = O[0];
+  Ir[1] = O[4];
+  Ir[2] = O[8];
+  Ir[3] = O[1];
+  Ir[4] = O[2];
+  Ir[5] = O[5];
+  jk_inertia_shift(h_out, I_out, m, hr, Ir, p);
+}
+static JK_INLINE void jk_body_inertia_to_parent(const jk_model *m, const jk_data *d, int i,
+                                                double h_out[3], double I_out[6], double mass,
+                                                const double h[3], const double I[6]) {
+  const double *E = d->Xrot + 9 * i, *r = d->Xpos + 3 * i;
+  switch (m->body_rotaxis[i]) {
+    case 1: jk_inertia_to_parent_k(h_out, I_out, mass, h, I, E, 0, r); break;
+    case 2: jk_inertia_to_parent_k(h_out, I_out, mass, h, I, E, 1, r); break;
+    case 3: jk_inertia_to_parent_k(h_out, I_out, mass, h, I, E, 2, r); break;
+    default: {
+      double R[9] = {E[0], E[3], E[6], E[1], E[4], E[7], E[2], E[5], E[8]};
+      jk_inertia_to_parent(h_out, I_out, mass, h, I, R, r);
+    }
+  }
 }
 
 static inline void jk_inertia_dense(double res[36], double m, const double h[3],

@@ -31,10 +31,9 @@ int jk_coriolis_matrix(const jk_model *m, jk_data *d, const double *q, const dou
     const double *R = d->xrot + 9 * i, *p = d->xpos + 3 * i;
     double *V = Vw + 6 * i, cJw[6];
     memcpy(V, Vw + 6 * m->body_parent[i], 6 * sizeof(double));
-    for (int k = 0; k < nd; k++) {
-      jk_motion_to_world(Sw + 6 * (adr + k), R, p, d->S + 6 * (adr + k));
+    jk_body_world_S(m, d, i, R, p, Sw + 6 * adr);
+    for (int k = 0; k < nd; k++)
       for (int e = 0; e < 6; e++) V[e] += Sw[6 * (adr + k) + e] * qd[adr + k];
-    }
     for (int k = 0; k < nd; k++) jk_cross_motion(Sdw + 6 * (adr + k), V, Sw + 6 * (adr + k));
     if (m->body_jnttype[i] == JK_JOINT_PLANAR) {
       /* dS/dt in body coords of the in-plane columns: -theta_dot a x S_lin */

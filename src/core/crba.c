@@ -46,9 +46,8 @@ JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
     }
     if (p > 0) {
       /* Ic_parent += X^T Ic X, with the child pose R = E^T, r in the parent */
-      const double *E = d->Xrot + 9 * i;
-      double R[9] = {E[0], E[3], E[6], E[1], E[4], E[7], E[2], E[5], E[8]}, h[3], I[6];
-      jk_inertia_to_parent(h, I, c[0], c + 1, c + 4, R, d->Xpos + 3 * i);
+      double h[3], I[6];
+      jk_body_inertia_to_parent(m, d, i, h, I, c[0], c + 1, c + 4);
       double *cp = Ic + 10 * p;
       cp[0] += c[0];
       for (int e = 0; e < 3; e++) cp[1 + e] += h[e];

@@ -229,8 +229,7 @@ int jk_kinematics(const jk_model *m, jk_data *d, const double *q) {
   memset(d->xpos, 0, 3 * sizeof(double));
   for (int i = 1; i < m->nbody; i++) {
     int p = m->body_parent[i];
-    jk_world_pose(d->xrot + 9 * i, d->xpos + 3 * i, d->xrot + 9 * p, d->xpos + 3 * p,
-                  d->Xrot + 9 * i, d->Xpos + 3 * i);
+    jk_body_world_pose(m, d, i, d->xrot + 9 * i, d->xpos + 3 * i, d->xrot + 9 * p, d->xpos + 3 * p);
   }
   return JK_OK;
 }
