@@ -133,8 +133,8 @@ static int constrained_fd(const jk_model *m, jk_data *d, const double *qd, const
   return JK_OK;
 }
 
-int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
-           const double *fext, double *qdd) {
+JK_CLONES int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd,
+                     const double *tau, const double *fext, double *qdd) {
   if (!m || !d) return JK_E_ARG;
   if (!qdd && m->nv) return jk_fail(d, JK_E_ARG, "output array is NULL");
   int rc = jk_joint_kinematics(m, d, q);
@@ -188,9 +188,11 @@ int jk_aba(const jk_model *m, jk_data *d, const double *q, const double *qd, con
     sym6_rigid(IA + 21 * i, mass, h, I);
     jk_inertia_mul(Iv, mass, h, I, Vi);
     jk_cross_force(pAi, Vi, Iv);
-    if (fext) {
+    /* most bodies carry no external force: skip their transform */
+    const double *fe = fext ? fext + 6 * i : NULL;
+    if (fe && (fe[0] != 0 || fe[1] != 0 || fe[2] != 0 || fe[3] != 0 || fe[4] != 0 || fe[5] != 0)) {
       double fw[6];
-      jk_force_to_world(fw, R, o, fext + 6 * i);
+      jk_force_to_world(fw, R, o, fe);
       for (int e = 0; e < 6; e++) pAi[e] -= fw[e];
     }
   }
