@@ -110,7 +110,7 @@ target_link_libraries(jk_analyze_bag PUBLIC jk_adapter ${rosbag_LIBRARIES} ${tf2
 target_compile_options(jk_analyze_bag PRIVATE -Wall -Wextra -Wpedantic)
 add_dependencies(jk_analyze_bag ${PROJECT_NAME}_generate_messages_cpp)
 
-add_executable(jk_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp)
+add_executable(jk_analyze src/tools/jk_analyze.cpp src/tools/csv.cpp src/tools/huge_pages.cpp)
 target_link_libraries(jk_analyze jk_analyze_bag pthread)
 target_compile_options(jk_analyze PRIVATE -Wall -Wextra -Wpedantic)
 

@@ -941,6 +941,29 @@ class BadInputTest(AnalyzeTest):
                 self.cell(self.states, 5, 3, text)
                 self.expect_error(self.args(), 1, self.states, 5, 3, [word, '"q:joint2"'])
 
+    def test_bad_rows_of_a_long_file_first_reported(self):
+        # 60000 rows are parsed in ranges of 20000 or more on every core
+        # (csv.cpp): the error reported is the first in the file whichever
+        # range finds one, and a late one alone is found with its own line
+        n = 60000
+        t = np.arange(n) / 1000.0
+        for late, early in ((59990, None), (59990, 30), (40002, 20001), (45000, 44999)):
+            with self.subTest(late=late, early=early):
+                write_csv(self.states, [("time", t), ("q:joint1", 0.1 * t), ("q:joint2", 0.2 * t)])
+                with open(self.states) as f:
+                    lines = f.read().split("\n")
+                lines[late - 1] = "0.5,0.1"  # ragged
+                if early:
+                    cells = lines[early - 1].split(",")
+                    cells[2] = "x"
+                    lines[early - 1] = ",".join(cells)
+                with open(self.states, "w") as f:
+                    f.write("\n".join(lines))
+                if early:
+                    self.expect_error(self.args(), 1, self.states, early, 3, ["not a number"])
+                else:
+                    self.expect_error(self.args(), 1, self.states, late, None, ["2 cells"])
+
     def test_ragged_row(self):
         self.edit(self.states, 7, "0.05,0.1")
         self.expect_error(self.args(), 1, self.states, 7, None, ["2 cells", "3"])

@@ -234,7 +234,10 @@ void jk_model_neutral(const jk_model *m, double *q);
 /* All mutable state. Arrays are sized from the model in one allocation;
  * nothing is allocated after jk_data_create. */
 typedef struct jk_data {
-  /* position-dependent (jk_kinematics) */
+  /* position-dependent (jk_kinematics). The parts of Xrot, Xpos and S that
+   * no q changes (revolute joints about a coordinate axis) are written once
+   * by jk_data_create, the rest by every call that takes q: read them, never
+   * write them */
   double *xrot; /* (nbody x 9) body axes in world */
   double *xpos; /* (nbody x 3) body origin in world */
   double *Xrot; /* (nbody x 9) E: parent coords -> body coords */

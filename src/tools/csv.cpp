@@ -9,6 +9,7 @@
 #include <charconv>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
@@ -138,6 +139,30 @@ bool parse_number(std::string_view cell, double *value, std::string *why) {
   return true;
 }
 
+// The cores to use, up to 8 (read keeps a Failure for each).
+std::size_t cores() { return std::max(1u, std::min(std::thread::hardware_concurrency(), 8u)); }
+
+// f(k, begin, end) on ranges of [0, n) of at least `grain` items, one per
+// core, range k = 0 on the calling thread; where no thread can be
+// started, there too. Returns the number of ranges (f's k < that).
+template <class F>
+std::size_t for_each_range(std::size_t n, std::size_t grain, F f) {
+  const std::size_t parts = std::max<std::size_t>(1, std::min(cores(), n / std::max<std::size_t>(grain, 1)));
+  const std::size_t per = (n + parts - 1) / parts;
+  std::vector<std::thread> workers;
+  for (std::size_t k = 1; k < parts; k++) {
+    const std::size_t b = std::min(n, k * per), e = std::min(n, b + per);
+    try {
+      workers.emplace_back(f, k, b, e);
+    } catch (const std::system_error &) {
+      f(k, b, e);
+    }
+  }
+  f(0, 0, std::min(n, per));
+  for (std::thread &w : workers) w.join();
+  return parts;
+}
+
 }  // namespace
 
 Error::Error(const std::string &file_, int line_, int column_,
@@ -206,18 +231,44 @@ Table read(const std::string &path) {
       if (t.names[k] == t.names[c])
         t.fail_header(c, "duplicate column (also column " + std::to_string(k + 1) + ")");
   }
+  const std::size_t rows = lines.size() - 1;
   t.columns.resize(t.names.size());
-  for (std::vector<double> &c : t.columns) c.resize(lines.size() - 1);
-  std::string why;
-  for (std::size_t r = 0; r + 1 < lines.size(); r++) {
-    const std::string_view line = lines[r + 1];
-    if (trim(line).empty()) t.fail_row(r, "empty line (allowed only at the end of the file)");
-    split(line, &cells);
-    if (cells.size() != t.names.size())
-      t.fail_row(r, "row has " + std::to_string(cells.size()) + " cells, the header has " +
-                        std::to_string(t.names.size()));
-    for (std::size_t c = 0; c < cells.size(); c++)
-      if (!parse_number(cells[c], &t.columns[c][r], &why)) t.fail_cell(r, c, why);
+  for (std::vector<double> &c : t.columns) c.resize(rows);
+  // rows are parsed on every core, a range each; each range stops at its
+  // first bad row, and the first range's with one is reported: the same
+  // error as one thread would give
+  struct Failure {
+    std::size_t row = SIZE_MAX, col = SIZE_MAX;  // col SIZE_MAX: the whole row
+    std::string why;
+  };
+  std::vector<Failure> failed(8);
+  const std::size_t parts = for_each_range(rows, 20000, [&](std::size_t k, std::size_t r0, std::size_t r1) {
+    std::vector<std::string_view> row_cells;
+    std::string why;
+    for (std::size_t r = r0; r < r1; r++) {
+      const std::string_view line = lines[r + 1];
+      if (trim(line).empty()) {
+        failed[k] = {r, SIZE_MAX, "empty line (allowed only at the end of the file)"};
+        return;
+      }
+      split(line, &row_cells);
+      if (row_cells.size() != t.names.size()) {
+        failed[k] = {r, SIZE_MAX, "row has " + std::to_string(row_cells.size()) +
+                                      " cells, the header has " + std::to_string(t.names.size())};
+        return;
+      }
+      for (std::size_t c = 0; c < row_cells.size(); c++)
+        if (!parse_number(row_cells[c], &t.columns[c][r], &why)) {
+          failed[k] = {r, c, why};
+          return;
+        }
+    }
+  });
+  for (std::size_t k = 0; k < parts; k++) {
+    const Failure &f = failed[k];
+    if (f.row == SIZE_MAX) continue;
+    if (f.col == SIZE_MAX) t.fail_row(f.row, f.why);
+    t.fail_cell(f.row, f.col, f.why);
   }
   return t;
 }
@@ -244,8 +295,7 @@ bool write(std::FILE *out, const Table &t) {
   const std::size_t ncol = t.columns.size(), rows = t.rows(), row_bytes = kNumber * ncol + 1;
   const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_bytes);
   // buffers for what the table needs: a small one gets one of its own size
-  const std::size_t nblock = std::min<std::size_t>(
-      std::max(1u, std::min(std::thread::hardware_concurrency(), 8u)), (rows + block_rows - 1) / block_rows);
+  const std::size_t nblock = std::min(cores(), (rows + block_rows - 1) / block_rows);
   std::vector<std::vector<char>> block(nblock, std::vector<char>(std::min(block_rows, rows) * row_bytes));
   std::vector<std::size_t> used(nblock);
   auto format = [&](std::size_t k, std::size_t r0) {
@@ -262,16 +312,9 @@ bool write(std::FILE *out, const Table &t) {
   };
   for (std::size_t r0 = 0; r0 < rows; r0 += nblock * block_rows) {
     const std::size_t n = std::min(nblock, (rows - r0 + block_rows - 1) / block_rows);
-    std::vector<std::thread> workers;
-    for (std::size_t k = 1; k < n; k++) {
-      try {
-        workers.emplace_back(format, k, r0 + k * block_rows);
-      } catch (const std::system_error &) {  // no thread to be had: here, then
-        format(k, r0 + k * block_rows);
-      }
-    }
-    format(0, r0);
-    for (std::thread &w : workers) w.join();
+    for_each_range(n, 1, [&](std::size_t, std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; k++) format(k, r0 + k * block_rows);
+    });
     for (std::size_t k = 0; k < n; k++)
       if (std::fwrite(block[k].data(), 1, used[k], out) != used[k]) return false;
   }

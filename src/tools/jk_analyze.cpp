@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <string>
@@ -664,10 +665,14 @@ Kinematics read_states(const jk::csv::Table &t, const Options &o, const jk_model
     qi.resize(qi.size() - root.nq());
     jk::base::renormalise(root, &k.root_q);
   }
-  k.q.assign(joints.size(), std::vector<double>(n, 0.0));
-  k.qd = k.q;
-  k.qdd = k.q;
-  for (std::size_t i = 0; i < independent.size(); i++) k.q[independent[i]] = qi[i];
+  // the independent joints' columns are moved in, or assigned below; only
+  // the followers' are filled here (a whole trial's worth each)
+  k.q.resize(joints.size());
+  k.qd.resize(joints.size());
+  k.qdd.resize(joints.size());
+  for (std::size_t j = 0; j < joints.size(); j++)
+    if (joints[j].master >= 0) k.q[j] = k.qd[j] = k.qdd[j] = std::vector<double>(n, 0.0);
+  for (std::size_t i = 0; i < independent.size(); i++) k.q[independent[i]] = std::move(qi[i]);
   // differentiate against time since the start (see jk_diff on precision)
   std::vector<double> t0(k.time);
   for (double &x : t0) x -= k.time[0];
@@ -1043,8 +1048,9 @@ void run(Options o) {
   const Kinematics k = read_states(states, o, *m, joints, root);
   std::vector<LinkLoad> loads;
   for (const jk::csv::Table &w : wrenches) {
-    const std::vector<LinkLoad> more = read_wrenches(w, states, o, *m, k);
-    loads.insert(loads.end(), more.begin(), more.end());
+    std::vector<LinkLoad> more = read_wrenches(w, states, o, *m, k);
+    loads.insert(loads.end(), std::make_move_iterator(more.begin()),
+                 std::make_move_iterator(more.end()));
   }
   const jk::csv::Table out = inverse_dynamics(*m, joints, root, k, loads, states, bag.get());
   jk::gait::check_gravity(*m, out, warn);
