@@ -208,7 +208,8 @@ struct jk_model {
   /* (nbody) k + 1 when joint i is revolute about +-e_k and its frame is
    * not rotated in the parent (body_rot the identity): E is then a rotation
    * about e_k, which the algorithms apply in 4 products instead of 9. 0
-   * otherwise. After the link arrays: appended in 0.1 (ABI) */
+   * otherwise. Appended after the link arrays, so that the fields before
+   * it keep their offsets */
   int *body_rotaxis;
 };
 

@@ -12,16 +12,18 @@ static int check_inputs(const jk_model *m, jk_data *d, const double *qd, const d
   return rc;
 }
 
-/* w += s e_k and, for the terms v x (s e_k), c[i1] += s w[i2], c[i2] -= s w[i1]:
- * constant indices once inlined, so that the vectors stay in registers */
-static inline void axis_terms(double x[6], double y[6], const double w[6], int k, int i1, int i2,
-                              double sqd, double sqdd) {
-  x[k] += sqd;
-  y[k] += sqdd;
-  y[i1] += w[i2] * sqd;
-  y[i2] -= w[i1] * sqd;
-  y[3 + i1] += w[3 + i2] * sqd;
-  y[3 + i2] -= w[3 + i1] * sqd;
+/* a revolute joint about s e_k (s = +-1): v += S qd and a += S qdd + v x (S qd)
+ * with S = [s e_k; 0], sqd = s qd, sqdd = s qdd; w x e_k has only the
+ * components i1 = w[i2] and i2 = -w[i1]. Constant indices once inlined, so
+ * that the vectors stay in registers */
+static inline void axis_terms(double v[6], double a[6], int k, int i1, int i2, double sqd,
+                              double sqdd) {
+  v[k] += sqd;
+  a[k] += sqdd;
+  a[i1] += v[i2] * sqd;
+  a[i2] -= v[i1] * sqd;
+  a[3 + i1] += v[3 + i2] * sqd;
+  a[3 + i2] -= v[3 + i1] * sqd;
 }
 
 /* one body of the forward pass: its velocity, acceleration and net force
@@ -36,13 +38,12 @@ static JK_INLINE void forward_body(const jk_model *m, const jk_data *d, int i, c
   if (has_v) jk_body_motion(m, d, i, vi, vp);
   jk_body_motion(m, d, i, ai, ap);
   if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code) {
-    /* S = [sign e_k; 0]: v += S qd, a += S qdd + v x (S qd) */
     double sg = code > 0 ? 1.0 : -1.0;
     double sqd = has_v ? sg * qd[adr] : 0, sqdd = qdd ? sg * qdd[adr] : 0;
     switch (code > 0 ? code : -code) {
-      case 1: axis_terms(vi, ai, vi, 0, 1, 2, sqd, sqdd); break;
-      case 2: axis_terms(vi, ai, vi, 1, 2, 0, sqd, sqdd); break;
-      default: axis_terms(vi, ai, vi, 2, 0, 1, sqd, sqdd); break;
+      case 1: axis_terms(vi, ai, 0, 1, 2, sqd, sqdd); break;
+      case 2: axis_terms(vi, ai, 1, 2, 0, sqd, sqdd); break;
+      default: axis_terms(vi, ai, 2, 0, 1, sqd, sqdd); break;
     }
   } else if (m->body_jnttype[i] == JK_JOINT_REVOLUTE) {
     /* S = [axis; 0]: v += S qd, a += S qdd + v x (S qd) */
