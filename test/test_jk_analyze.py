@@ -964,6 +964,23 @@ class BadInputTest(AnalyzeTest):
                 else:
                     self.expect_error(self.args(), 1, self.states, late, None, ["2 cells"])
 
+    def test_overflow_of_a_long_trial_first_reported(self):
+        # the samples' dynamics run in ranges of 20000 or more on every core
+        # (jk_analyze.cpp): an effort that overflows is reported at its line,
+        # the first in the file whichever range meets it
+        n = 60000
+        t = np.arange(n) / 1000.0
+        for lines in ((50000,), (100, 50000), (40000, 50000)):
+            with self.subTest(lines=lines):
+                qd = np.zeros(n)
+                for line in lines:
+                    qd[line - 2] = 1e200  # finite, but the velocity terms are not
+                write_csv(self.states, [("time", t), ("q:joint1", 0 * t), ("q:joint2", 0 * t),
+                                        ("qd:joint1", qd), ("qd:joint2", 0 * t),
+                                        ("qdd:joint1", 0 * t), ("qdd:joint2", 0 * t)])
+                self.expect_error(self.args(None, None, "--gravity", "0,-9.81,0"), 1, self.states,
+                                  lines[0], None, ["overflows"])
+
     def test_ragged_row(self):
         self.edit(self.states, 7, "0.05,0.1")
         self.expect_error(self.args(), 1, self.states, 7, None, ["2 cells", "3"])

@@ -16,6 +16,8 @@
 #include <system_error>
 #include <thread>
 
+#include "parallel.h"
+
 namespace jk {
 namespace csv {
 namespace {
@@ -139,30 +141,6 @@ bool parse_number(std::string_view cell, double *value, std::string *why) {
   return true;
 }
 
-// The cores to use, up to 8 (read keeps a Failure for each).
-std::size_t cores() { return std::max(1u, std::min(std::thread::hardware_concurrency(), 8u)); }
-
-// f(k, begin, end) on ranges of [0, n) of at least `grain` items, one per
-// core, range k = 0 on the calling thread; where no thread can be
-// started, there too. Returns the number of ranges (f's k < that).
-template <class F>
-std::size_t for_each_range(std::size_t n, std::size_t grain, F f) {
-  const std::size_t parts = std::max<std::size_t>(1, std::min(cores(), n / std::max<std::size_t>(grain, 1)));
-  const std::size_t per = (n + parts - 1) / parts;
-  std::vector<std::thread> workers;
-  for (std::size_t k = 1; k < parts; k++) {
-    const std::size_t b = std::min(n, k * per), e = std::min(n, b + per);
-    try {
-      workers.emplace_back(f, k, b, e);
-    } catch (const std::system_error &) {
-      f(k, b, e);
-    }
-  }
-  f(0, 0, std::min(n, per));
-  for (std::thread &w : workers) w.join();
-  return parts;
-}
-
 }  // namespace
 
 Error::Error(const std::string &file_, int line_, int column_,
@@ -241,7 +219,7 @@ Table read(const std::string &path) {
     std::size_t row = SIZE_MAX, col = SIZE_MAX;  // col SIZE_MAX: the whole row
     std::string why;
   };
-  std::vector<Failure> failed(8);
+  std::vector<Failure> failed(kMaxRanges);
   const std::size_t parts = for_each_range(rows, 20000, [&](std::size_t k, std::size_t r0, std::size_t r1) {
     std::vector<std::string_view> row_cells;
     std::string why;
@@ -295,7 +273,7 @@ bool write(std::FILE *out, const Table &t) {
   const std::size_t ncol = t.columns.size(), rows = t.rows(), row_bytes = kNumber * ncol + 1;
   const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_bytes);
   // buffers for what the table needs: a small one gets one of its own size
-  const std::size_t nblock = std::min(cores(), (rows + block_rows - 1) / block_rows);
+  const std::size_t nblock = std::min(jk::cores(), (rows + block_rows - 1) / block_rows);
   std::vector<std::vector<char>> block(nblock, std::vector<char>(std::min(block_rows, rows) * row_bytes));
   std::vector<std::size_t> used(nblock);
   auto format = [&](std::size_t k, std::size_t r0) {
