@@ -2,12 +2,13 @@
 // sample, each a few MB, allocated once and written once. On 4 kB pages most
 // of that first write is page faults (a third of the tool's time on 3·10^5
 // samples). This replaces the global operator new of the executable that
-// links it: allocations of at least kHuge bytes are malloc's as before, then
-// advised to the kernel as transparent huge pages (2 MB, 512 times fewer
-// faults). Where THP is off or "never" the advice does nothing.
+// links it: a block of at least kHuge bytes is taken as whole 2 MB pages and
+// advised to the kernel as transparent huge pages (512 times fewer faults);
+// smaller ones are malloc's as before. Where THP is off or "never" the advice
+// does nothing.
 #include <sys/mman.h>
-#include <unistd.h>
 
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 
@@ -17,6 +18,7 @@ constexpr std::size_t kHuge = 1u << 20, kHugePage = 2u << 20;
 
 void *allocate(std::size_t n) {
   void *p;
+  if (n > SIZE_MAX - kHugePage) throw std::bad_alloc();  // no rounding past the top
   if (n >= kHuge) {
     // whole huge pages, as glibc's own glibc.malloc.hugetlb=1 rounds its
     // mmap'd blocks: at most one page (2 MB) more per block
