@@ -68,17 +68,6 @@ void jk_sym_eig(double ev[3], const double I[6]);
 /* the axes after k in cyclic order: e_k x e_next[k] = e_next[k + 1] */
 static const int jk_axis_next[5] = {1, 2, 0, 1, 2};
 
-/* S_k . f, S_k the k-th column of body i's motion subspace: a signed
- * component of f for a revolute joint about a coordinate axis */
-static JK_INLINE double jk_S_dot(const jk_model *m, const jk_data *d, int i, int k,
-                                 const double f[6]) {
-  int code = m->body_axis_code[i];
-  if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code)
-    return code > 0 ? f[code - 1] : -f[-code - 1];
-  const double *S = d->S + 6 * (m->body_dofadr[i] + k);
-  return S[0] * f[0] + S[1] * f[1] + S[2] * f[2] + S[3] * f[3] + S[4] * f[4] + S[5] * f[5];
-}
-
 /* res = E x (transpose: E^T x). k >= 0: E is a rotation about e_k, read
  * from E as jk_joint_kinematics writes it (rows i1, i2 = c e_i1 + s e_i2,
  * c e_i2 - s e_i1; row k = e_k), in 4 products; k < 0: any E */
@@ -233,6 +222,15 @@ static inline void jk_cross_force(double res[6], const double a[6], const double
 }
 static inline double jk6_dot(const double a[6], const double b[6]) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] + a[4] * b[4] + a[5] * b[5];
+}
+/* S_k . f, S_k the k-th column of body i's motion subspace: a signed
+ * component of f for a revolute joint about a coordinate axis */
+static JK_INLINE double jk_S_dot(const jk_model *m, const jk_data *d, int i, int k,
+                                 const double f[6]) {
+  int code = m->body_axis_code[i];
+  if (m->body_jnttype[i] == JK_JOINT_REVOLUTE && code)
+    return code > 0 ? f[code - 1] : -f[-code - 1];
+  return jk6_dot(d->S + 6 * (m->body_dofadr[i] + k), f);
 }
 /* rigid-body inertia (mass m, h = m c, rotational inertia I about the origin,
  * xx yy zz xy xz yz) times motion: res = I v */

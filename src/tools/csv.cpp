@@ -9,7 +9,6 @@
 #include <charconv>
 #include <cerrno>
 #include <cmath>
-#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string_view>
@@ -212,42 +211,22 @@ Table read(const std::string &path) {
   const std::size_t rows = lines.size() - 1;
   t.columns.resize(t.names.size());
   for (std::vector<double> &c : t.columns) c.resize(rows);
-  // rows are parsed on every core, a range each; each range stops at its
-  // first bad row, and the first range's with one is reported: the same
-  // error as one thread would give
-  struct Failure {
-    std::size_t row = SIZE_MAX, col = SIZE_MAX;  // col SIZE_MAX: the whole row
-    std::string why;
-  };
-  std::vector<Failure> failed(kMaxRanges);
-  const std::size_t parts = for_each_range(rows, 20000, [&](std::size_t k, std::size_t r0, std::size_t r1) {
+  // rows are parsed on every core, a range each (parallel.h: the first bad
+  // row is the one reported, as with one thread)
+  for_each_range(rows, 20000, [&](std::size_t r0, std::size_t r1) {
     std::vector<std::string_view> row_cells;
     std::string why;
     for (std::size_t r = r0; r < r1; r++) {
       const std::string_view line = lines[r + 1];
-      if (trim(line).empty()) {
-        failed[k] = {r, SIZE_MAX, "empty line (allowed only at the end of the file)"};
-        return;
-      }
+      if (trim(line).empty()) t.fail_row(r, "empty line (allowed only at the end of the file)");
       split(line, &row_cells);
-      if (row_cells.size() != t.names.size()) {
-        failed[k] = {r, SIZE_MAX, "row has " + std::to_string(row_cells.size()) +
-                                      " cells, the header has " + std::to_string(t.names.size())};
-        return;
-      }
+      if (row_cells.size() != t.names.size())
+        t.fail_row(r, "row has " + std::to_string(row_cells.size()) + " cells, the header has " +
+                          std::to_string(t.names.size()));
       for (std::size_t c = 0; c < row_cells.size(); c++)
-        if (!parse_number(row_cells[c], &t.columns[c][r], &why)) {
-          failed[k] = {r, c, why};
-          return;
-        }
+        if (!parse_number(row_cells[c], &t.columns[c][r], &why)) t.fail_cell(r, c, why);
     }
   });
-  for (std::size_t k = 0; k < parts; k++) {
-    const Failure &f = failed[k];
-    if (f.row == SIZE_MAX) continue;
-    if (f.col == SIZE_MAX) t.fail_row(f.row, f.why);
-    t.fail_cell(f.row, f.col, f.why);
-  }
   return t;
 }
 
@@ -273,7 +252,7 @@ bool write(std::FILE *out, const Table &t) {
   const std::size_t ncol = t.columns.size(), rows = t.rows(), row_bytes = kNumber * ncol + 1;
   const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_bytes);
   // buffers for what the table needs: a small one gets one of its own size
-  const std::size_t nblock = std::min(jk::cores(), (rows + block_rows - 1) / block_rows);
+  const std::size_t nblock = std::min(cores(), (rows + block_rows - 1) / block_rows);
   std::vector<std::vector<char>> block(nblock, std::vector<char>(std::min(block_rows, rows) * row_bytes));
   std::vector<std::size_t> used(nblock);
   auto format = [&](std::size_t k, std::size_t r0) {
@@ -290,7 +269,7 @@ bool write(std::FILE *out, const Table &t) {
   };
   for (std::size_t r0 = 0; r0 < rows; r0 += nblock * block_rows) {
     const std::size_t n = std::min(nblock, (rows - r0 + block_rows - 1) / block_rows);
-    for_each_range(n, 1, [&](std::size_t, std::size_t b, std::size_t e) {
+    for_each_range(n, 1, [&](std::size_t b, std::size_t e) {
       for (std::size_t k = b; k < e; k++) format(k, r0 + k * block_rows);
     });
     for (std::size_t k = 0; k < n; k++)

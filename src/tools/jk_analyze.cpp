@@ -11,7 +11,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <exception>
 #include <iterator>
 #include <limits>
 #include <memory>
@@ -465,18 +464,15 @@ void filter_columns(const jk::csv::Table &t, double step, double cutoff_hz, int 
     t.fail_table("cutoff " + num(cutoff_hz) + " Hz is not below the Nyquist frequency " +
                  num(fs / 2) + " Hz of this " + (t.row_where ? "topic" : "file") + "'s sampling");
   // the columns are independent: a range of them on each core, each with
-  // its work array; the first failure of the first range that has one
-  std::vector<int> rc(jk::kMaxRanges, JK_OK);
-  const std::size_t parts =
-      jk::for_each_range(cols->size(), 1, [&](std::size_t k, std::size_t c0, std::size_t c1) {
-        std::vector<double> work(JK_FILTFILT_WORK(t.rows()));
-        for (std::size_t c = c0; c < c1 && rc[k] == JK_OK; c++) {
-          std::vector<double> &x = (*cols)[c];
-          rc[k] = jk_filtfilt(&f, x.data(), static_cast<int>(x.size()), x.data(), work.data());
-        }
-      });
-  for (std::size_t k = 0; k < parts; k++)
-    if (rc[k] != JK_OK) t.fail_table(std::string("filtering failed: ") + jk_strerror(rc[k]));
+  // its work array (parallel.h: the first failure is the one reported)
+  jk::for_each_range(cols->size(), 1, [&](std::size_t c0, std::size_t c1) {
+    std::vector<double> work(JK_FILTFILT_WORK(t.rows()));
+    for (std::size_t c = c0; c < c1; c++) {
+      std::vector<double> &x = (*cols)[c];
+      const int rc = jk_filtfilt(&f, x.data(), static_cast<int>(x.size()), x.data(), work.data());
+      if (rc != JK_OK) t.fail_table(std::string("filtering failed: ") + jk_strerror(rc));
+    }
+  });
 }
 
 // The position columns of t as they are filtered: q:<joint> of a revolute
@@ -882,89 +878,80 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
   for (std::vector<double> &c : out.columns) c.resize(n);
   out.columns[0] = k.time;
   // the samples are independent: a range of them on each core, each with
-  // its own jk_data, stopping at its first failure, and the first range's
-  // failure is the one reported (as one thread would). The bag's messages
-  // are written in order, by one thread.
-  std::vector<std::exception_ptr> failure(jk::kMaxRanges);
-  const auto rows = [&](std::size_t range, std::size_t r0, std::size_t r1) {
-    try {
-      std::unique_ptr<jk_data, void (*)(jk_data *)> d(jk_data_create(&m), jk_data_destroy);
-      if (!d) throw std::runtime_error("out of memory creating the model data");
-      std::vector<double> q(m.nq), qd(m.nv), qdd(m.nv), tau(m.nv), power(m.nv),
-          fext(6 * m.nbody);
-      // the effort split, only for the bag (jk_effort_split's tau is jk_rnea's)
-      std::vector<double> inertial(m.nv), velocity(m.nv), gravity(m.nv), external(m.nv);
-      double *const split[4] = {bag ? inertial.data() : nullptr, bag ? velocity.data() : nullptr,
-                                bag ? gravity.data() : nullptr, bag ? external.data() : nullptr};
-      for (std::size_t r = r0; r < r1; r++) {
-        const auto fail = [&](const std::string &why) { states.fail_row(r, why); };
-        // the root joint's coordinates come first in the model's vectors
-        for (std::size_t c = 0; c < nr; c++) q[c] = k.root_q[c][r];
-        for (std::size_t c = 0; c < nrv; c++) {
-          qd[c] = k.root_qd[c][r];
-          qdd[c] = k.root_qdd[c][r];
-        }
-        for (std::size_t j = 0; j < nj; j++) {
-          q[joints[j].qadr] = k.q[j][r];
-          qd[joints[j].dof] = k.qd[j][r];
-          qdd[joints[j].dof] = k.qdd[j][r];
-        }
-        std::fill(fext.begin(), fext.end(), 0.0);
-        if (!loads.empty() && jk_kinematics(&m, d.get(), q.data()) != JK_OK)
-          fail(std::string("kinematics: ") + d->error);
-        for (const LinkLoad &load : loads) {
-          const int body = m.link_body[load.link];
-          const double *fm = load.fm[r].data();
-          double point[3] = {0, 0, 0}, rot[9], f_body[6];
-          if (!load.about_origin) jk_link_pose(&m, d.get(), load.link, rot, point);
-          const int rc = jk_wrench_world(&m, d.get(), body, fm, point, fm + 3, f_body);
-          if (rc != JK_OK)
-            fail(std::string("wrench on link '") + m.link_name[load.link] + "': " + jk_strerror(rc));
-          for (int a = 0; a < 6; a++) fext[6 * body + a] += f_body[a];
-        }
-        if (jk_effort_split(&m, d.get(), q.data(), qd.data(), qdd.data(), fext.data(), tau.data(),
-                            split[0], split[1], split[2], split[3]) != JK_OK)
-          fail(std::string("inverse dynamics: ") + d->error);
-        // a master's effort becomes its coordinate's generalized force (its own
-        // plus multiplier * each follower's, virtual work); followers keep
-        // what their joint transmits; the split folds alike. No-op without
-        // mimic joints.
-        jk_mimic_fold(&m, tau.data());
-        for (double *part : split)
-          if (part) jk_mimic_fold(&m, part);
-        jk_joint_power(&m, tau.data(), qd.data(), power.data());
-        // finite inputs can still overflow (values near DBL_MAX)
-        bool finite = true;
-        for (int i = 0; i < m.nv; i++) {
-          finite = finite && std::isfinite(tau[i]) && std::isfinite(power[i]);
-          for (const double *part : split) finite = finite && (!part || std::isfinite(part[i]));
-        }
-        for (int i = 6; bag && i < 6 * m.nbody; i++) finite = finite && std::isfinite(d->f[i]);
-        if (!finite) fail("effort or power overflows (input values too large)");
-        if (bag)
-          bag->write(r, m, *d, {q.data(), qd.data(), qdd.data(), tau.data(), split[0], split[1],
-                                split[2], split[3], power.data()});
-        // the root's columns: its nq positions under q:, its nv velocities elsewhere
-        for (std::size_t c = 0; c < nr; c++) out.columns[first[2] + c][r] = q[c];
-        for (std::size_t c = 0; c < nrv; c++) {
-          out.columns[first[0] + c][r] = tau[c];
-          out.columns[first[1] + c][r] = power[c];
-          out.columns[first[3] + c][r] = qd[c];
-          out.columns[first[4] + c][r] = qdd[c];
-        }
-        for (std::size_t j = 0; j < nj; j++) {
-          const int dof = joints[j].dof;
-          const double row[5] = {tau[dof], power[dof], k.q[j][r], k.qd[j][r], k.qdd[j][r]};
-          for (int g = 0; g < 5; g++) out.columns[first[g] + (g == 2 ? nr : nrv) + j][r] = row[g];
-        }
+  // its own jk_data (parallel.h: the first failure is the one reported, as
+  // with one thread). The bag's messages are written in order, by one thread.
+  jk::for_each_range(n, bag ? n : 20000, [&](std::size_t r0, std::size_t r1) {
+    std::unique_ptr<jk_data, void (*)(jk_data *)> d(jk_data_create(&m), jk_data_destroy);
+    if (!d) throw std::runtime_error("out of memory creating the model data");
+    std::vector<double> q(m.nq), qd(m.nv), qdd(m.nv), tau(m.nv), power(m.nv),
+        fext(6 * m.nbody);
+    // the effort split, only for the bag (jk_effort_split's tau is jk_rnea's)
+    std::vector<double> inertial(m.nv), velocity(m.nv), gravity(m.nv), external(m.nv);
+    double *const split[4] = {bag ? inertial.data() : nullptr, bag ? velocity.data() : nullptr,
+                              bag ? gravity.data() : nullptr, bag ? external.data() : nullptr};
+    for (std::size_t r = r0; r < r1; r++) {
+      const auto fail = [&](const std::string &why) { states.fail_row(r, why); };
+      // the root joint's coordinates come first in the model's vectors
+      for (std::size_t c = 0; c < nr; c++) q[c] = k.root_q[c][r];
+      for (std::size_t c = 0; c < nrv; c++) {
+        qd[c] = k.root_qd[c][r];
+        qdd[c] = k.root_qdd[c][r];
       }
-    } catch (...) {
-      failure[range] = std::current_exception();
+      for (std::size_t j = 0; j < nj; j++) {
+        q[joints[j].qadr] = k.q[j][r];
+        qd[joints[j].dof] = k.qd[j][r];
+        qdd[joints[j].dof] = k.qdd[j][r];
+      }
+      std::fill(fext.begin(), fext.end(), 0.0);
+      if (!loads.empty() && jk_kinematics(&m, d.get(), q.data()) != JK_OK)
+        fail(std::string("kinematics: ") + d->error);
+      for (const LinkLoad &load : loads) {
+        const int body = m.link_body[load.link];
+        const double *fm = load.fm[r].data();
+        double point[3] = {0, 0, 0}, rot[9], f_body[6];
+        if (!load.about_origin) jk_link_pose(&m, d.get(), load.link, rot, point);
+        const int rc = jk_wrench_world(&m, d.get(), body, fm, point, fm + 3, f_body);
+        if (rc != JK_OK)
+          fail(std::string("wrench on link '") + m.link_name[load.link] + "': " + jk_strerror(rc));
+        for (int a = 0; a < 6; a++) fext[6 * body + a] += f_body[a];
+      }
+      if (jk_effort_split(&m, d.get(), q.data(), qd.data(), qdd.data(), fext.data(), tau.data(),
+                          split[0], split[1], split[2], split[3]) != JK_OK)
+        fail(std::string("inverse dynamics: ") + d->error);
+      // a master's effort becomes its coordinate's generalized force (its own
+      // plus multiplier * each follower's, virtual work); followers keep
+      // what their joint transmits; the split folds alike. No-op without
+      // mimic joints.
+      jk_mimic_fold(&m, tau.data());
+      for (double *part : split)
+        if (part) jk_mimic_fold(&m, part);
+      jk_joint_power(&m, tau.data(), qd.data(), power.data());
+      // finite inputs can still overflow (values near DBL_MAX)
+      bool finite = true;
+      for (int i = 0; i < m.nv; i++) {
+        finite = finite && std::isfinite(tau[i]) && std::isfinite(power[i]);
+        for (const double *part : split) finite = finite && (!part || std::isfinite(part[i]));
+      }
+      for (int i = 6; bag && i < 6 * m.nbody; i++) finite = finite && std::isfinite(d->f[i]);
+      if (!finite) fail("effort or power overflows (input values too large)");
+      if (bag)
+        bag->write(r, m, *d, {q.data(), qd.data(), qdd.data(), tau.data(), split[0], split[1],
+                              split[2], split[3], power.data()});
+      // the root's columns: its nq positions under q:, its nv velocities elsewhere
+      for (std::size_t c = 0; c < nr; c++) out.columns[first[2] + c][r] = q[c];
+      for (std::size_t c = 0; c < nrv; c++) {
+        out.columns[first[0] + c][r] = tau[c];
+        out.columns[first[1] + c][r] = power[c];
+        out.columns[first[3] + c][r] = qd[c];
+        out.columns[first[4] + c][r] = qdd[c];
+      }
+      for (std::size_t j = 0; j < nj; j++) {
+        const int dof = joints[j].dof;
+        const double row[5] = {tau[dof], power[dof], k.q[j][r], k.qd[j][r], k.qdd[j][r]};
+        for (int g = 0; g < 5; g++) out.columns[first[g] + (g == 2 ? nr : nrv) + j][r] = row[g];
+      }
     }
-  };
-  const std::size_t parts = jk::for_each_range(n, bag ? n : 20000, rows);
-  for (std::size_t range = 0; range < parts; range++)
-    if (failure[range]) std::rethrow_exception(failure[range]);
+  });
   return out;
 }
 
