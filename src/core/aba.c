@@ -246,13 +246,20 @@ JK_CLONES int jk_aba(const jk_model *m, jk_data *d, const double *q, const doubl
   A[5] = -m->gravity[2];
   for (int i = 1; i < nb; i++) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    const double *S = Sw + 6 * adr, *UDi = UD + 6 * adr, *Ap = A + 6 * p;
-    double ai[6], y[6];
-    for (int e = 0; e < 6; e++) ai[e] = Ap[e] + c[6 * i + e];
+    const double *S = Sw + 6 * adr, *UDi = UD + 6 * adr, *Ap = A + 6 * p, *ci = c + 6 * i;
+    double *restrict Ai = A + 6 * i; /* written once: no store-forwarding stalls */
+    if (nd == 1) {
+      double y = qdd[adr] = x[adr] - dot6(UDi, Ap);
+      for (int e = 0; e < 6; e++) Ai[e] = Ap[e] + ci[e] + S[e] * y;
+      continue;
+    }
+    double y[6];
     for (int k = 0; k < nd; k++) y[k] = qdd[adr + k] = x[adr + k] - dot6(UDi + 6 * k, Ap);
-    for (int k = 0; k < nd; k++)
-      for (int e = 0; e < 6; e++) ai[e] += S[6 * k + e] * y[k];
-    memcpy(A + 6 * i, ai, sizeof ai);
+    for (int e = 0; e < 6; e++) {
+      double s = Ap[e] + ci[e];
+      for (int k = 0; k < nd; k++) s += S[6 * k + e] * y[k];
+      Ai[e] = s;
+    }
   }
   jk_stack_free(d, mark);
   return JK_OK;

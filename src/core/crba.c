@@ -10,6 +10,17 @@ int jk_crba(const jk_model *m, jk_data *d, const double *q) {
   return JK_OK;
 }
 
+/* F = Ic S for S = [sg e_k; 0]: sg times [column k of I; e_k x h] */
+static inline void inertia_axis(double F[6], const double *c, int k, double sg) {
+  static const int col[3][3] = {{4, 7, 8}, {7, 5, 9}, {8, 9, 6}}; /* c + 4 = xx yy zz xy xz yz */
+  const double *h = c + 1;
+  int i1 = jk_axis_next[k], i2 = jk_axis_next[k + 1];
+  for (int e = 0; e < 3; e++) F[e] = sg * c[col[k][e]];
+  F[3 + k] = 0;
+  F[3 + i1] = -sg * h[i2];
+  F[3 + i2] = sg * h[i1];
+}
+
 JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
   int nb = m->nbody, nv = m->nv;
   /* composite inertias (m, h, I) per body, in body coords: 10 per body */
@@ -28,7 +39,14 @@ JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
     for (int k = 0; k < m->body_nv[i]; k++) {
       /* F = Ic S_k, then walk it to the root, projecting on every joint */
       double F[6], Ft[6];
-      jk_inertia_mul(F, c[0], c + 1, c + 4, d->S + 6 * (adr + k));
+      int code = m->body_jnttype[i] == JK_JOINT_REVOLUTE ? m->body_axis_code[i] : 0;
+      double sg = code > 0 ? 1.0 : -1.0;
+      switch (code > 0 ? code : -code) {
+        case 1: inertia_axis(F, c, 0, sg); break;
+        case 2: inertia_axis(F, c, 1, sg); break;
+        case 3: inertia_axis(F, c, 2, sg); break;
+        default: jk_inertia_mul(F, c[0], c + 1, c + 4, d->S + 6 * (adr + k));
+      }
       int row = adr + k;
       for (int kk = 0; kk <= k; kk++) {
         double x = jk_S_dot(m, d, i, kk, F);
@@ -38,6 +56,10 @@ JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
         jk_body_force_to_parent(m, d, j, Ft, F);
         memcpy(F, Ft, sizeof F);
         int pj = m->body_parent[j], pa = m->body_dofadr[pj];
+        if (m->body_nv[pj] == 1) {
+          d->M[row * nv + pa] = d->M[pa * nv + row] = jk_S_dot(m, d, pj, 0, F);
+          continue;
+        }
         for (int kk = 0; kk < m->body_nv[pj]; kk++) {
           double x = jk_S_dot(m, d, pj, kk, F);
           d->M[row * nv + pa + kk] = d->M[(pa + kk) * nv + row] = x;
