@@ -66,13 +66,18 @@ TEST(Aba, RejectsNonFiniteInputs) {
 
 // A revolute joint whose subtree is massless has no inertia about its axis:
 // forward dynamics must refuse it by name rather than divide by zero (the
-// factorisation of M the same: Crba.SingularModelIsNamedByFactor).
+// factorisation of M the same: Crba.SingularModelIsNamedByFactor), and give
+// its temporaries back: a loop that keeps calling (a simulator stepping a
+// bad model) must keep getting the error, not exhaust jk_data's stack.
 TEST(Aba, SingularModelIsNamed) {
   jkt::Model m = jkt::make_massless_revolute();
   ASSERT_TRUE(m);
   jkt::Data data(jk_data_create(m.get()));
   double q = 0.3, qd = 0, tau = 1, qdd = 0;
-  EXPECT_EQ(jk_aba(m.get(), data.get(), &q, &qd, &tau, nullptr, &qdd), JK_E_SINGULAR);
+  for (int call = 0; call < 1000; call++) {
+    ASSERT_EQ(jk_aba(m.get(), data.get(), &q, &qd, &tau, nullptr, &qdd), JK_E_SINGULAR) << "call " << call;
+    ASSERT_EQ(data->pstack, 0u) << "call " << call;
+  }
   EXPECT_NE(std::string(data->error).find("ghost_joint"), std::string::npos) << data->error;
   EXPECT_EQ(qdd, 0.0);
 }

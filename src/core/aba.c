@@ -112,7 +112,9 @@ static inline void to_parent(double *restrict IAp, double *restrict pAp, const d
     }
 }
 
-static int singular(const jk_model *m, jk_data *d, int i) {
+/* the error of pass 2, which gives back the temporaries from mark */
+static int singular(const jk_model *m, jk_data *d, int i, size_t mark) {
+  jk_stack_free(d, mark);
   return jk_fail(d, JK_E_SINGULAR,
                  "articulated inertia of joint '%s' is not positive definite: the subtree "
                  "it moves has no inertia along its axis",
@@ -207,7 +209,7 @@ JK_CLONES int jk_aba(const jk_model *m, jk_data *d, const double *q, const doubl
       double Ui[6];
       sym6_mul(Ui, P, S);
       double D = dot6(S, Ui);
-      if (!(D > 0)) return singular(m, d, i);
+      if (!(D > 0)) return singular(m, d, i, mark);
       double Dinv = 1 / D, u = (tau ? tau[adr] : 0) - dot6(S, pa);
       for (int e = 0; e < 6; e++) UDi[e] = Ui[e] * Dinv;
       xi[0] = (u - dot6(Ui, ci)) * Dinv;
@@ -221,7 +223,7 @@ JK_CLONES int jk_aba(const jk_model *m, jk_data *d, const double *q, const doubl
     }
     for (int k = 0; k < nd; k++)
       for (int l = 0; l < nd; l++) D[k * nd + l] = dot6(S + 6 * k, Ui + 6 * l);
-    if (!spd_inverse(Dinv, D, nd)) return singular(m, d, i);
+    if (!spd_inverse(Dinv, D, nd)) return singular(m, d, i, mark);
     for (int l = 0; l < nd; l++) {
       for (int e = 0; e < 6; e++) {
         double s = 0;
