@@ -311,10 +311,12 @@ struct BadInputCase {
     fext.assign(6 * m->nbody, 0.0);
     Cm.resize(nv * nv);
   }
-  // the call's code, and a message that mentions the argument
+  // the call's code, a message that mentions the argument, and every
+  // temporary given back (a refused call must not use up jk_data's stack)
   void expect(int rc, int code, const char *mentions) const {
     EXPECT_EQ(rc, code) << d->error;
     EXPECT_NE(std::string(d->error).find(mentions), std::string::npos) << d->error;
+    EXPECT_EQ(d->pstack, 0u) << d->error;
   }
   // q with a NaN at its last coordinate (not a quaternion's), and its name
   std::vector<double> bad_q() const {
