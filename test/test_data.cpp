@@ -91,4 +91,29 @@ TEST(Data, StackIsGivenBackAndNeverOutgrownAndRneaFieldsKeepTheirMeaning) {
   std::printf("stack: at most %zu doubles in use, %.0f%% of the size\n", worst_use, 100 * worst_fraction);
 }
 
+// The singular error (a massless subtree) comes from the middle of the
+// algorithms that solve for accelerations, after they took temporaries:
+// each gives them back, so a loop that keeps calling keeps getting the
+// error (jk_aba once kept them, and the ~30th call aborted).
+TEST(Data, SingularModelGivesTheStackBack) {
+  jkt::Model m = jkt::make_massless_revolute();
+  ASSERT_TRUE(m);
+  jkt::Data d(jk_data_create(m.get()));
+  const jk_model *M = m.get();
+  jk_data *D = d.get();
+  double q = 0.3, qd = 0.1, tau = 1, qdd = 0, q2 = 0, qd2 = 0, out[4] = {0}, fw[6] = {0, 0, 0, 1, 0, 0};
+  int wb = 1;
+  for (int call = 0; call < 200; call++) {
+    ASSERT_EQ(jk_aba(M, D, &q, &qd, &tau, nullptr, &qdd), JK_E_SINGULAR);
+    ASSERT_EQ(D->pstack, 0u) << "jk_aba, call " << call;
+    ASSERT_EQ(jk_rk4(M, D, &q, &qd, &tau, nullptr, 1e-3, &q2, &qd2), JK_E_SINGULAR);
+    ASSERT_EQ(D->pstack, 0u) << "jk_rk4, call " << call;
+    ASSERT_EQ(jk_induced(M, D, &q, &qd, &tau, 1, &wb, fw, out), JK_E_SINGULAR);
+    ASSERT_EQ(D->pstack, 0u) << "jk_induced, call " << call;
+    ASSERT_EQ(jk_crba(M, D, &q), JK_OK);
+    ASSERT_EQ(jk_factor(M, D), JK_E_SINGULAR);
+    ASSERT_EQ(D->pstack, 0u) << "jk_factor, call " << call;
+  }
+}
+
 }  // namespace
