@@ -191,6 +191,9 @@ if(CATKIN_ENABLE_TESTING OR BUILD_TESTING)
   # replaces malloc for the whole program
   jk_test(test_alloc jk_estimator jk_assist)
   jk_test(test_urdf_model)
+  # csv::write's "%.17g" (src/tools/format17.h) against snprintf
+  jk_test(test_csv_format)
+  target_include_directories(test_csv_format PRIVATE src/tools)
   jk_test(test_estimator jk_estimator)
   jk_test(test_assist jk_assist)
   # the estimator from plain C: C11, jk_estimator and jk_core only

@@ -15,6 +15,7 @@
 #include <system_error>
 #include <thread>
 
+#include "format17.h"
 #include "parallel.h"
 
 namespace jk {
@@ -243,12 +244,11 @@ bool write(std::FILE *out, const Table &t) {
   for (std::size_t c = 0; c < t.names.size(); c++) header += (c ? "," : "") + t.names[c];
   header += '\n';
   if (std::fwrite(header.data(), 1, header.size(), out) != header.size()) return false;
-  // to_chars with a precision is printf's %.17g, digit for digit, at a
-  // fraction of its cost, yet most of a large write's time: blocks of rows
-  // are formatted on every core, each into its own buffer, and written in
-  // order (the same bytes as one thread); a table of one block starts no
-  // thread
-  constexpr std::size_t kBlockBytes = 2u << 20, kNumber = 32;  // "-1.2345678901234567e-308," is 25
+  // format17 is printf's %.17g, digit for digit, yet a large part of a
+  // large write's time: blocks of rows are formatted on every core, each
+  // into its own buffer, and written in order (the same bytes as one
+  // thread); a table of one block starts no thread
+  constexpr std::size_t kBlockBytes = 2u << 20, kNumber = kFormat17Max + 1;  // and its ','
   const std::size_t ncol = t.columns.size(), rows = t.rows(), row_bytes = kNumber * ncol + 1;
   const std::size_t block_rows = std::max<std::size_t>(1, kBlockBytes / row_bytes);
   // buffers for what the table needs: a small one gets one of its own size
@@ -261,7 +261,7 @@ bool write(std::FILE *out, const Table &t) {
     for (std::size_t r = r0; r < std::min(rows, r0 + block_rows); r++) {
       for (std::size_t c = 0; c < ncol; c++) {
         if (c) *p++ = ',';
-        p = std::to_chars(p, p + kNumber, t.columns[c][r], std::chars_format::general, 17).ptr;
+        p = format17(p, t.columns[c][r]);
       }
       *p++ = '\n';
     }

@@ -7,10 +7,10 @@
 // the end of the file. Numbers must be the whole cell and finite (no NaN,
 // Inf or overflow); they are read as strtod reads them in the "C" locale
 // (std::from_chars, and strtod itself for what from_chars refuses: a leading
-// '+', hex) and written with std::to_chars as printf's %.17g. from_chars and
-// to_chars ignore the locale, and strtod follows LC_NUMERIC only after a
-// setlocale call, which the tools never make: LC_ALL=de_DE cannot turn '.'
-// into ','.
+// '+', hex) and written as printf's %.17g (format17.h, std::to_chars for
+// what it leaves). These ignore the locale, and strtod follows LC_NUMERIC
+// only after a setlocale call, which the tools never make: LC_ALL=de_DE
+// cannot turn '.' into ','.
 #ifndef JK_TOOLS_CSV_H
 #define JK_TOOLS_CSV_H
 
