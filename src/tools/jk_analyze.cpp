@@ -737,17 +737,31 @@ Kinematics read_states(const jk::csv::Table &t, const Options &o, const jk_model
   return k;
 }
 
-// The wrenches on one link, interpolated at the state times: force and
-// moment, world frame. With a point of application the moment is about the
+// The wrenches on one link: force and moment, world frame, (filtered) at
+// the wrench samples. With a point of application the moment is about the
 // world origin; without one it is the free moment, applied at the link origin.
 struct LinkLoad {
   int link;
   bool about_origin;
-  std::vector<std::array<double, 6>> fm;  // [sample] fx fy fz mx my mz
+  const std::vector<double> *time;        // the samples' (their table's column)
+  std::array<std::vector<double>, 6> fm;  // [channel][sample] fx fy fz mx my mz
+
+  // fm at state time ts (inside the samples' range), linear between the
+  // samples around it. seg: the segment of an earlier ts, or 0; state
+  // times increase, so it only moves forward, and any start gives the
+  // segment a sweep from the first state gives.
+  void at(double ts, std::size_t *seg, double out[6]) const {
+    const std::vector<double> &tw = *time;
+    while (*seg + 2 < tw.size() && tw[*seg + 1] < ts) ++*seg;
+    const std::size_t s = *seg;
+    const double w = std::min(1.0, std::max(0.0, (ts - tw[s]) / (tw[s + 1] - tw[s])));
+    for (int a = 0; a < 6; a++) out[a] = (1 - w) * fm[a][s] + w * fm[a][s + 1];
+  }
 };
 
-// t: WRENCHES.csv as read, or the bag reader's equivalent; states: the table
-// k was read from (for locating its rows in messages).
+// t: WRENCHES.csv as read, or the bag reader's equivalent (it outlives the
+// loads, which point to its time column); states: the table k was read
+// from (for locating its rows in messages).
 std::vector<LinkLoad> read_wrenches(const jk::csv::Table &t, const jk::csv::Table &states,
                                     const Options &o, const jk_model &m, const Kinematics &k) {
   const int tc = time_column(t);
@@ -827,41 +841,35 @@ std::vector<LinkLoad> read_wrenches(const jk::csv::Table &t, const jk::csv::Tabl
   }
   if (o.filter) filter_columns(t, step, o.cutoff_hz, o.filter_order, &ch);
 
-  // linear interpolation at the state times (both increasing: one sweep)
+  // interpolated at the state times by the dynamics (LinkLoad::at), on
+  // every core; here only whether every state time is inside
   const std::vector<double> &tw = t.columns[tc];
   const double slack = kRangeSlack * step;
-  std::vector<LinkLoad> loads(links.size());
-  for (std::size_t l = 0; l < links.size(); l++) {
-    loads[l].link = links[l];
-    loads[l].about_origin = col[l][3] >= 0;
-    loads[l].fm.resize(k.time.size());
-  }
-  std::size_t seg = 0;
   for (std::size_t r = 0; r < k.time.size(); r++) {
     const double ts = k.time[r];
     if (ts < tw.front() - slack || ts > tw.back() + slack)
       states.fail_row(r, "time " + num(ts) + " s is outside the time range [" + num(tw.front()) +
                              ", " + num(tw.back()) + "] s of " + t.file +
                              " (wrenches are interpolated, never extrapolated)");
-    while (seg + 2 < nw && tw[seg + 1] < ts) seg++;
-    const double w = std::min(1.0, std::max(0.0, (ts - tw[seg]) / (tw[seg + 1] - tw[seg])));
-    for (std::size_t l = 0; l < links.size(); l++)
-      for (int a = 0; a < 6; a++) {
-        const std::vector<double> &x = ch[6 * l + a];
-        loads[l].fm[r][a] = (1 - w) * x[seg] + w * x[seg + 1];
-      }
+  }
+  std::vector<LinkLoad> loads(links.size());
+  for (std::size_t l = 0; l < links.size(); l++) {
+    loads[l].link = links[l];
+    loads[l].about_origin = col[l][3] >= 0;
+    loads[l].time = &tw;
+    for (int a = 0; a < 6; a++) loads[l].fm[a] = std::move(ch[6 * l + a]);
   }
   return loads;
 }
 
-// Efforts and powers per joint and sample, written as output columns;
-// states: the table k was read from (for locating its rows). With a bag
-// writer, also the node's messages of every sample (the effort split and
-// the joint reactions besides).
+// Efforts and powers per joint and sample, written as output columns with
+// k's, which are moved in; states: the table k was read from (for locating
+// its rows). With a bag writer, also the node's messages of every sample
+// (the effort split and the joint reactions besides).
 jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joints,
-                                const jk::base::Root &root, const Kinematics &k,
-                                const std::vector<LinkLoad> &loads,
-                                const jk::csv::Table &states, jk::bag::KineticsBagWriter *bag) {
+                                const jk::base::Root &root, Kinematics k,
+                                const std::vector<LinkLoad> &loads, const jk::csv::Table &states,
+                                jk::bag::KineticsBagWriter *bag) {
   const std::size_t nj = joints.size(), n = k.time.size();
   jk::csv::Table out;
   out.names.push_back("time");
@@ -874,9 +882,10 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
       out.names.push_back(prefix + root.joint + ":" + c);
     for (const Joint &j : joints) out.names.push_back(prefix + j.name);
   }
+  // only tau: and power: are new columns (fresh memory is costly: page
+  // faults and the kernel's zero fill)
   out.columns.resize(out.names.size());
-  for (std::vector<double> &c : out.columns) c.resize(n);
-  out.columns[0] = k.time;
+  for (std::size_t c = first[0]; c < first[2]; c++) out.columns[c].resize(n);
   // the samples are independent: a range of them on each core, each with
   // its own jk_data (parallel.h: the first failure is the one reported, as
   // with one thread). The bag's messages are written in order, by one thread.
@@ -889,6 +898,7 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
     std::vector<double> inertial(m.nv), velocity(m.nv), gravity(m.nv), external(m.nv);
     double *const split[4] = {bag ? inertial.data() : nullptr, bag ? velocity.data() : nullptr,
                               bag ? gravity.data() : nullptr, bag ? external.data() : nullptr};
+    std::vector<std::size_t> seg(loads.size(), 0);  // LinkLoad::at's
     for (std::size_t r = r0; r < r1; r++) {
       const auto fail = [&](const std::string &why) { states.fail_row(r, why); };
       // the root joint's coordinates come first in the model's vectors
@@ -905,10 +915,11 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
       std::fill(fext.begin(), fext.end(), 0.0);
       if (!loads.empty() && jk_kinematics(&m, d.get(), q.data()) != JK_OK)
         fail(std::string("kinematics: ") + d->error);
-      for (const LinkLoad &load : loads) {
+      for (std::size_t l = 0; l < loads.size(); l++) {
+        const LinkLoad &load = loads[l];
         const int body = m.link_body[load.link];
-        const double *fm = load.fm[r].data();
-        double point[3] = {0, 0, 0}, rot[9], f_body[6];
+        double fm[6], point[3] = {0, 0, 0}, rot[9], f_body[6];
+        load.at(k.time[r], &seg[l], fm);
         if (!load.about_origin) jk_link_pose(&m, d.get(), load.link, rot, point);
         const int rc = jk_wrench_world(&m, d.get(), body, fm, point, fm + 3, f_body);
         if (rc != JK_OK)
@@ -937,21 +948,28 @@ jk::csv::Table inverse_dynamics(const jk_model &m, const std::vector<Joint> &joi
       if (bag)
         bag->write(r, m, *d, {q.data(), qd.data(), qdd.data(), tau.data(), split[0], split[1],
                               split[2], split[3], power.data()});
-      // the root's columns: its nq positions under q:, its nv velocities elsewhere
-      for (std::size_t c = 0; c < nr; c++) out.columns[first[2] + c][r] = q[c];
+      // the root's efforts first (its nv components), then the joints'
       for (std::size_t c = 0; c < nrv; c++) {
         out.columns[first[0] + c][r] = tau[c];
         out.columns[first[1] + c][r] = power[c];
-        out.columns[first[3] + c][r] = qd[c];
-        out.columns[first[4] + c][r] = qdd[c];
       }
       for (std::size_t j = 0; j < nj; j++) {
-        const int dof = joints[j].dof;
-        const double row[5] = {tau[dof], power[dof], k.q[j][r], k.qd[j][r], k.qdd[j][r]};
-        for (int g = 0; g < 5; g++) out.columns[first[g] + (g == 2 ? nr : nrv) + j][r] = row[g];
+        out.columns[first[0] + nrv + j][r] = tau[joints[j].dof];
+        out.columns[first[1] + nrv + j][r] = power[joints[j].dof];
       }
     }
   });
+  // the values used, as they are: the root's nq positions under q:, its nv
+  // velocities under qd: and qdd:, then the joints'
+  out.columns[0] = std::move(k.time);
+  using Columns = std::vector<std::vector<double>>;
+  Columns *const root_used[3] = {&k.root_q, &k.root_qd, &k.root_qdd};
+  Columns *const used[3] = {&k.q, &k.qd, &k.qdd};
+  for (int g = 0; g < 3; g++) {
+    std::size_t c = first[2 + g];
+    for (std::vector<double> &x : *root_used[g]) out.columns[c++] = std::move(x);
+    for (std::vector<double> &x : *used[g]) out.columns[c++] = std::move(x);
+  }
   return out;
 }
 
@@ -1055,14 +1073,15 @@ void run(Options o) {
   }
   if (o.filter && o.auto_cutoff)
     o.cutoff_hz = residual_cutoff(states, wrenches, o.filter_order, *m, root);
-  const Kinematics k = read_states(states, o, *m, joints, root);
+  Kinematics k = read_states(states, o, *m, joints, root);
   std::vector<LinkLoad> loads;
   for (const jk::csv::Table &w : wrenches) {
     std::vector<LinkLoad> more = read_wrenches(w, states, o, *m, k);
     loads.insert(loads.end(), std::make_move_iterator(more.begin()),
                  std::make_move_iterator(more.end()));
   }
-  const jk::csv::Table out = inverse_dynamics(*m, joints, root, k, loads, states, bag.get());
+  const jk::csv::Table out =
+      inverse_dynamics(*m, joints, root, std::move(k), loads, states, bag.get());
   jk::gait::check_gravity(*m, out, warn);
   // the raw wrenches: --gait detects events on the unfiltered signal
   jk::gait::write_reports(*m, out, wrenches, o.gait);
