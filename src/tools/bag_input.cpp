@@ -245,6 +245,9 @@ States read_states(Reader &r, const std::vector<JointColumn> &joints,
   std::vector<char> seen(joints.size(), 0), missing(joints.size(), 0);
   std::size_t velocity_rows = 0, rows = 0;
   bool broken = false;  // a joint missing somewhere: only names are checked on
+  // whole columns at once: no copies as they grow, no memory beyond them
+  const std::size_t messages = v->size();
+  s.stamps.reserve(messages);
   for_each(r, *v, topic, [&](const rosbag::MessageInstance &mi) {
     r.read(mi, &js);
     const ros::Time t = js.header.stamp;
@@ -276,6 +279,10 @@ States read_states(Reader &r, const std::vector<JointColumn> &joints,
         }
       s.q.resize(s.used.size());
       s.qd.resize(s.used.size());
+      for (std::size_t u = 0; u < s.used.size(); u++) {
+        s.q[u].reserve(messages);
+        s.qd[u].reserve(messages);
+      }
     }
     s.stamps.push_back(t);
     rows++;
@@ -411,6 +418,7 @@ class PositionsAt {
   PositionsAt(const jk_model &m, const std::vector<JointColumn> &joints, const States &s)
       : m_(m), joints_(joints), s_(s), q_(m.nq, 0.0) {
     jk_model_neutral(&m, q_.data());
+    time_.reserve(s.stamps.size());
     for (const ros::Time &t : s.stamps) time_.push_back(seconds(t, s.t0));
   }
   bool inside(double t) const { return t >= time_.front() && t <= time_.back(); }
@@ -466,7 +474,9 @@ csv::Table read_wrench(Reader &r, const jk_model &m, const WrenchTopic &w, const
   for (const char *c : {"fx", "fy", "fz", "px", "py", "pz", "mx", "my", "mz"})
     t.names.push_back(std::string(c) + ":" + w.link);
   t.columns.resize(t.names.size());
+  for (std::vector<double> &c : t.columns) c.reserve(v->size());
   std::vector<ros::Time> stamps;
+  stamps.reserve(v->size());
   geometry_msgs::WrenchStamped msg;
   std::string frame;  // the frame last resolved, and its link (-1: tf)
   int frame_link = -1;
@@ -605,6 +615,7 @@ Trial read_trial(const std::string &path, const jk_model &m, const std::string &
   t.file = path + ": " + js_topic;
   t.names.push_back("time");
   t.columns.emplace_back();
+  t.columns[0].reserve(s.stamps.size());
   for (const ros::Time &st : s.stamps) t.columns[0].push_back(seconds(st, s.t0));
   for (std::size_t u = 0; u < s.used.size(); u++) {
     t.names.push_back("q:" + joints[s.used[u]].name);
