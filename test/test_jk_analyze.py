@@ -934,7 +934,8 @@ class BadInputTest(AnalyzeTest):
     def test_bad_cells(self):
         for text, word in (("abc", "not a number"), ("", "empty cell"), ("1.5x", "not a number"),
                            ("nan", "non-finite"), ("-inf", "non-finite"),
-                           ("1e999", "non-finite")):
+                           ("1e999", "non-finite"), ('"0.5"', "quoted cells"),
+                           ('0.5"', "quoted cells")):
             with self.subTest(cell=text):
                 write_csv(self.states, [("time", self.t), ("q:joint1", 0.1 * self.t),
                                         ("q:joint2", 0.2 * self.t)])

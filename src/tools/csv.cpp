@@ -116,13 +116,14 @@ bool parse_number(std::string_view cell, double *value, std::string *why) {
     *why = "empty cell";
     return false;
   }
-  if (cell.find('"') != std::string_view::npos) {
-    *why = "quoted cells are not supported: " + std::string(cell);
-    return false;
-  }
   double v = 0;
   const std::from_chars_result fast = std::from_chars(cell.data(), cell.data() + cell.size(), v);
   if (fast.ec != std::errc() || fast.ptr != cell.data() + cell.size()) {
+    // (a number read whole has no quote: looked for only here)
+    if (cell.find('"') != std::string_view::npos) {
+      *why = "quoted cells are not supported: " + std::string(cell);
+      return false;
+    }
     const std::string text(cell);
     char *end = nullptr;
     v = std::strtod(text.c_str(), &end);
