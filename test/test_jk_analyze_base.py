@@ -625,7 +625,9 @@ class BagBaseTest(BaseTest):
         pelvis = (np.array([-4.0, 3 * math.cos(t), 60.0]), np.array([0.3, 0.1 * math.sin(3 * t), -0.2]))
         return arm, pelvis
 
-    def write_bag(self, flip=True, tf_rows=None):
+    def write_bag(self, flip=True, tf_rows=None, mid=False):
+        """mid: the wrenches half a sample after each joint state but the
+        last, so that the pelvis' is placed by interpolated positions."""
         b = self.bags
         msgs = [("/tf_static", b.TFMessage([b.transform(b.T0, "world", "plate",
                                                          tuple(self.plate_q), tuple(self.plate_p))]))]
@@ -637,33 +639,45 @@ class BagBaseTest(BaseTest):
             if k < n:
                 msgs.append(("/tf", b.TFMessage([b.transform(st, "world", "pelvis", tuple(u),
                                                              tuple(self.p[k]))])))
-            (fa, na), (fp, np_) = self.wrenches(k)
-            msgs.append(("/plate/wrench", b.wrench_msg(st, "plate", fa, na)))
-            msgs.append(("/pelvis/wrench", b.wrench_msg(st, "pelvis", fp, np_)))
+            if not mid or k + 1 < len(self.t):
+                sw = b.stamp(t + 0.5 / self.RATE) if mid else st
+                (fa, na), (fp, np_) = self.wrenches(k)
+                msgs.append(("/plate/wrench", b.wrench_msg(sw, "plate", fa, na)))
+                msgs.append(("/pelvis/wrench", b.wrench_msg(sw, "pelvis", fp, np_)))
             msgs.append(("/joint_states", b.joint_state(st, ["swing"], [self.q[k]])))
         path = self.path("moving.bag")
         b.write_bag(path, msgs)
         return path
 
-    def write_csv(self):
+    def write_csv(self, base=None, mid_pose=None):
+        """The same trial as CSV files; base: the root's columns (default the
+        floating joint world_frame adds, from p and u); mid_pose(k): the
+        pelvis' R, o half a sample after state k, for write_bag(mid=True)."""
         states = self.path("moving_states.csv")
-        common.write_csv(states, [("time", self.t)] + floating_columns("pelvis_root", self.p, self.u) +
-                         [("q:swing", self.q)])
+        if base is None:
+            base = floating_columns("pelvis_root", self.p, self.u)
+        # with mid_pose, the first and the last state lie outside the
+        # wrenches' span (the bag path leaves them out, warned)
+        keep = slice(1, -1) if mid_pose else slice(None)
+        common.write_csv(states, [(n, c[keep]) for n, c in
+                                  [("time", self.t)] + base + [("q:swing", self.q)]])
         Rp = quat_rot(self.plate_q)
         cols = {}
-        for k in range(len(self.t)):
-            Rb = quat_rot(self.u[k])
+        rows = range(len(self.t) - 1) if mid_pose else range(len(self.t))
+        for k in rows:
+            Rb, ob = mid_pose(k) if mid_pose else (quat_rot(self.u[k]), self.p[k])
             (fa, na), (fp, np_) = self.wrenches(k)
             # world force, moment about the world origin (px = py = pz = 0)
             for link, R, o, f, n in (("arm", Rp, self.plate_p, fa, na),
-                                     ("pelvis", Rb, self.p[k], fp, np_)):
+                                     ("pelvis", Rb, ob, fp, np_)):
                 fw = R @ f
                 mw = R @ n + np.cross(o, fw)
                 for c, v in zip(["fx", "fy", "fz", "px", "py", "pz", "mx", "my", "mz"],
                                 [*fw, 0, 0, 0, *mw]):
                     cols.setdefault("%s:%s" % (c, link), []).append(v)
         wrenches = self.path("moving_wrenches.csv")
-        common.write_csv(wrenches, [("time", self.t)] + [(n, np.array(v)) for n, v in cols.items()])
+        times = self.t[:-1] + 0.5 / self.RATE if mid_pose else self.t
+        common.write_csv(wrenches, [("time", times)] + [(n, np.array(v)) for n, v in cols.items()])
         return states, wrenches
 
     def bag_args(self, bag):
@@ -714,10 +728,75 @@ class BagBaseTest(BaseTest):
                                                 "world_frame 'world'"])
         self.assertIn("extrapolation", msg.lower())
 
+    def assert_bag_matches_csv(self, urdf, bag, states, wrenches, *extra):
+        """The bag path's output equals the CSV path's to 1e-9; returns the
+        bag path's stderr."""
+        ref = self.analyze("--urdf", urdf, "--states", states, "--wrenches", wrenches, *extra)
+        out = self.path("out.csv")
+        rc, _, err = self.run_tool("--urdf", urdf, "--bag", bag, "--wrench", "/plate/wrench=arm",
+                                   "--wrench", "/pelvis/wrench=pelvis", *extra, "--out", out)
+        self.assertEqual(rc, 0, err)
+        with open(out) as f:
+            got = common.parse_csv(f.read())
+        self.assertEqual(got[0], ref[0])
+        for name in ref[0]:
+            np.testing.assert_allclose(got[1][name], ref[1][name], rtol=0, atol=1e-9, err_msg=name)
+        return ref, err
+
     def test_own_floating_root_in_a_bag(self):
-        urdf = self.write("free.urdf", FREE)
-        self.expect_error(["--urdf", urdf, "--bag", self.write_bag()], 1,
-                          words=["joint 'base' is a floating root joint", "world_frame"])
+        # the URDF's own floating joint 'base' from its root link 'world' to
+        # the pelvis: the pelvis' pose in 'world' from tf, as with world_frame;
+        # with an origin on the joint, its coordinates are the pose relative
+        # to that origin
+        bag = self.write_bag()
+        p0, q0 = np.array([0.1, -0.2, 0.3]), np.array([0.0, 0.0, math.sin(0.2), math.cos(0.2)])
+        shifted = LIMB["floating"].replace(
+            '<joint name="base" type="floating">',
+            '<joint name="base" type="floating"><origin xyz="0.1 -0.2 0.3" rpy="0 0 0.4"/>')
+        self.assertNotEqual(shifted, LIMB["floating"])
+        R0t, q0c = quat_rot(q0).T, q0 * np.array([-1, -1, -1, 1])
+        for name, xml, p, u in (
+                ("own_floating.urdf", LIMB["floating"], self.p, self.u),
+                ("own_floating_origin.urdf", shifted, (self.p - p0) @ R0t.T,
+                 np.array([quat_mul(q0c, uk) for uk in self.u]))):
+            urdf = self.write(name, xml)
+            states, wrenches = self.write_csv(floating_columns("base", p, u))
+            ref, _ = self.assert_bag_matches_csv(urdf, bag, states, wrenches)
+            self.assertIn("tau:base:vz", ref[0])
+        import rosbag
+        out_bag = self.path("own_kinetics.bag")
+        _, out = self.analyze("--urdf", urdf, "--bag", bag, "--wrench", "/plate/wrench=arm",
+                              "--out-bag", out_bag)
+        with rosbag.Bag(out_bag) as b:
+            res = [m for _, m, _ in b.read_messages(topics=["/base_residual"])]
+        self.assertEqual(len(res), len(self.t))
+        self.assertEqual(res[0].header.frame_id, "pelvis")
+        np.testing.assert_array_equal([m.wrench.force.z for m in res], out["tau:base:vz"])
+
+    def test_own_planar_root_in_a_bag(self):
+        # the planar limb (joints about z, y up): the pelvis moves in the x-y
+        # plane and turns past pi (the bag's quaternions give theta wrapped);
+        # the wrenches come half a sample after the states, so the pelvis'
+        # is placed by positions interpolated across the wrap; its pose in
+        # the bag is 2 mm off the plane (ignored, warned)
+        urdf = self.write("own_planar.urdf", LIMB["planar"])
+        t = self.t
+        x, y = 0.3 * np.sin(t), 0.9 + 0.05 * np.cos(2 * t)
+        theta = 2.6 + 1.2 * np.sin(0.8 * t)
+        self.assertGreater(theta.max(), math.pi)
+        self.u = np.stack([0 * t, 0 * t, np.sin(theta / 2), np.cos(theta / 2)], axis=1)
+        self.p = np.stack([x, y, 0 * t + 0.002], axis=1)
+        bag = self.write_bag(flip=False, mid=True)
+
+        def mid_pose(k):  # the planar coordinates interpolated, as PositionsAt does
+            th, xm, ym = [(c[k] + c[k + 1]) / 2 for c in (theta, x, y)]
+            return quat_rot([0, 0, math.sin(th / 2), math.cos(th / 2)]), np.array([xm, ym, 0])
+
+        states, wrenches = self.write_csv([("q:base:x", x), ("q:base:y", y), ("q:base:theta", theta)],
+                                          mid_pose)
+        ref, err = self.assert_bag_matches_csv(urdf, bag, states, wrenches, "--gravity", "0,-9.81,0")
+        self.assertIn("tau:base:theta", ref[0])
+        self.assertIn("leaves the plane of the planar joint 'base' (up to 0.002000 m", err)
 
 
 if __name__ == "__main__":

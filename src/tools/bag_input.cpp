@@ -17,6 +17,7 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2/LinearMath/Matrix3x3.h>
 #include <tf2/LinearMath/Quaternion.h>
+#include <tf2/LinearMath/Transform.h>
 #include <tf2/buffer_core.h>
 #include <tf2/exceptions.h>
 #include <tf2_msgs/TFMessage.h>
@@ -537,16 +538,33 @@ csv::Table read_wrench(Reader &r, const jk_model &m, const WrenchTopic &w, const
   return t;
 }
 
-// A moving base: the root link's pose in world_frame at every joint state's
-// stamp, as the node's moving base looks it up (the exact stamp, tf2
-// interpolating between its samples, never extrapolating), into s->base.
-// Quaternions are made sign-continuous here only so that PositionsAt can
-// interpolate them; the analysis checks and normalises them as CSV input.
+// A moving base: the root joint's coordinates at every joint state's stamp,
+// from the pose of its child link in world_frame, looked up as the node's
+// moving base does (the exact stamp, tf2 interpolating between its samples,
+// never extrapolating), into s->base. world_frame is the frame of the root
+// joint's parent: the joint's origin in it is taken out (the floating joint
+// that --world-frame adds has none). A floating joint gives x y z qx qy qz
+// qw, quaternions made sign-continuous here only so that PositionsAt can
+// interpolate them (the analysis checks and normalises them as CSV input);
+// a planar one x y theta, theta unwrapped, the pose's out-of-plane part
+// ignored with a warning when it exceeds 1e-6 (m, rad).
 void read_base_pose(BagTf &tf, const jk_model &m, const std::string &world_frame,
-                    const std::string &where_topic, States *s) {
+                    const std::string &where_topic, States *s,
+                    const std::function<void(const std::string &)> &warn) {
   const std::string root = m.link_name[m.body_link[1]];
-  s->base.assign(7, std::vector<double>(s->stamps.size()));
-  double prev[4] = {0, 0, 0, 1};
+  const bool planar = m.body_jnttype[1] == JK_JOINT_PLANAR;
+  const double *R0 = m.body_rot + 9, *p0 = m.body_pos + 3;
+  static const double kIdentity[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+  const bool at_origin = std::equal(R0, R0 + 9, kIdentity) && p0[0] == 0 && p0[1] == 0 && p0[2] == 0;
+  const tf2::Transform origin_inverse =
+      tf2::Transform(tf2::Matrix3x3(R0[0], R0[1], R0[2], R0[3], R0[4], R0[5], R0[6], R0[7], R0[8]),
+                     tf2::Vector3(p0[0], p0[1], p0[2]))
+          .inverse();
+  const tf2::Vector3 u1(m.body_plane[6], m.body_plane[7], m.body_plane[8]),
+      u2(m.body_plane[9], m.body_plane[10], m.body_plane[11]),
+      axis(m.body_axis[3], m.body_axis[4], m.body_axis[5]);
+  s->base.assign(planar ? 3 : 7, std::vector<double>(s->stamps.size()));
+  double prev[4] = {0, 0, 0, 1}, off_plane = 0, tilt = 0;
   for (std::size_t row = 0; row < s->stamps.size(); row++) {
     double x[7];
     std::string why;
@@ -554,10 +572,33 @@ void read_base_pose(BagTf &tf, const jk_model &m, const std::string &world_frame
       fail(at_stamp(where_topic, s->stamps[row]),
            "no base pose: the bag's tf (/tf, /tf_static) has no transform of the root link '" +
                root + "' in world_frame '" + world_frame + "' at this stamp: " + why);
+    tf2::Transform T(tf2::Quaternion(x[3], x[4], x[5], x[6]), tf2::Vector3(x[0], x[1], x[2]));
+    if (!at_origin) {
+      T = origin_inverse * T;
+      const tf2::Quaternion u = T.getRotation();
+      const tf2::Vector3 &o = T.getOrigin();
+      const double y[7] = {o.x(), o.y(), o.z(), u.x(), u.y(), u.z(), u.w()};
+      std::copy(y, y + 7, x);
+    }
+    if (planar) {
+      const tf2::Vector3 p = T.getOrigin(), r1 = T.getBasis() * u1;
+      double theta = std::atan2(r1.dot(u2), r1.dot(u1));
+      if (row > 0) theta += 2 * M_PI * std::round((s->base[2][row - 1] - theta) / (2 * M_PI));
+      const double v[3] = {p.dot(u1), p.dot(u2), theta};
+      for (int c = 0; c < 3; c++) s->base[c][row] = v[c];
+      off_plane = std::max(off_plane, std::fabs(p.dot(axis)));
+      tilt = std::max(tilt, (T.getBasis() * axis - axis).length());
+      continue;
+    }
     const double dot = x[3] * prev[0] + x[4] * prev[1] + x[5] * prev[2] + x[6] * prev[3];
     for (int c = 0; c < 7; c++) s->base[c][row] = c >= 3 && dot < 0 ? -x[c] : x[c];
     for (int c = 0; c < 4; c++) prev[c] = s->base[3 + c][row];
   }
+  if (off_plane > 1e-6 || tilt > 1e-6)
+    warn(where_topic + ": the pose of the root link '" + root + "' in '" + world_frame +
+         "' leaves the plane of the planar joint '" + m.body_jntname[1] + "' (up to " +
+         std::to_string(off_plane) + " m along its axis, its axis tilted by up to " +
+         std::to_string(tilt) + " rad): only its in-plane part (x, y, theta) is used");
 }
 
 // Recorders subscribe to each topic on its own, so the topics of a bag start
@@ -606,7 +647,7 @@ Trial read_trial(const std::string &path, const jk_model &m, const std::string &
   std::unique_ptr<BagTf> tf;
   if (!world_frame.empty()) {
     tf.reset(new BagTf(r));
-    read_base_pose(*tf, m, world_frame, path + ": " + js_topic, &s);
+    read_base_pose(*tf, m, world_frame, path + ": " + js_topic, &s, warn);
   }
   Trial trial;
   trial.t0 = s.t0;
@@ -626,10 +667,12 @@ Trial read_trial(const std::string &path, const jk_model &m, const std::string &
       t.names.push_back("qd:" + joints[s.used[u]].name);
       t.columns.push_back(s.qd[u]);
     }
-  // the floating root's columns, as STATES.csv names them
-  static const char *const kBase[7] = {"x", "y", "z", "qx", "qy", "qz", "qw"};
+  // the root's columns, as STATES.csv names them
+  static const char *const kFloating[7] = {"x", "y", "z", "qx", "qy", "qz", "qw"},
+                           *const kPlanar[3] = {"x", "y", "theta"};
   for (std::size_t c = 0; c < s.base.size(); c++) {
-    t.names.push_back(std::string("q:") + m.body_jntname[1] + ":" + kBase[c]);
+    t.names.push_back(std::string("q:") + m.body_jntname[1] + ":" +
+                      (s.base.size() == 3 ? kPlanar : kFloating)[c]);
     t.columns.push_back(s.base[c]);
   }
   locate_rows(&t, s.stamps);

@@ -62,11 +62,13 @@ struct Trial {
 };
 
 // Reads the trial from the bag at path. m: the model (every moving joint
-// one-dof, but with world_frame the root's floating joint); joint_states:
-// the JointState topic; wrenches: the WrenchStamped topics. world_frame ""
-// is a fixed base; otherwise (a moving base, the node's ~world_frame) the
-// root link's pose in world_frame at each joint state's stamp comes from the
-// bag's tf, as the columns q:<root joint>:x y z qx qy qz qw of states, and
+// one-dof, but with world_frame a floating or planar root joint);
+// joint_states: the JointState topic; wrenches: the WrenchStamped topics.
+// world_frame "" is a fixed base; otherwise (a moving base: the node's
+// ~world_frame, or the URDF's root link above its own root joint) the root
+// joint's coordinates at each joint state's stamp come from the pose of its
+// child link in world_frame in the bag's tf, as the columns q:<root
+// joint>:x y z qx qy qz qw (floating) or x y theta (planar) of states, and
 // tf-frame wrenches are looked up in world_frame. Throws csv::Error (one line, as above) for a file
 // that is no readable, indexed ROS bag, a missing topic or one of another
 // type, a message without a usable stamp, stamps that repeat or go back,

@@ -24,7 +24,8 @@ KineticsMessages::KineticsMessages(const jk_model &m) {
     body_.push_back(b);
     names.emplace_back(m.body_jntname[b]);
   }
-  moving_base = m.body_link[0] < 0;
+  // a floating root (its own, or world_frame's): the node's base_residual
+  moving_base = m.nbody > 1 && m.body_jnttype[1] == JK_JOINT_FLOATING;
   if (moving_base) base_residual.header.frame_id = m.link_name[m.body_link[1]];
   const std::size_t n = names.size();
   size_kinetics_msgs(names, efforts, powers, kinetics);

@@ -99,6 +99,8 @@ const char kHelp[] =
     "             as for CSV files follows: the joint states are STATES.csv's\n"
     "             q:<joint> (JointState.velocity, when every message has it, its\n"
     "             qd:<joint>); each wrench topic a WRENCHES.csv at its own stamps.\n"
+    "             A URDF's own floating or planar root joint: its coordinates from\n"
+    "             the pose of its child link in the URDF's root link in the bag's tf.\n"
     "--joint-states TOPIC\n"
     "             the sensor_msgs/JointState topic (default /joint_states).\n"
     "--wrench TOPIC=LINK\n"
@@ -1051,11 +1053,11 @@ void run(Options o) {
                              "fixed-root URDF a floating joint: this URDF has its own)");
   }
   const std::vector<Joint> joints = moving_joints(*m, o.urdf, root);
-  if (root.body && !o.bag.empty() && o.world_frame.empty())
-    throw std::runtime_error(o.urdf + ": joint '" + root.joint + "' is a " +
-                             (root.type == JK_JOINT_FLOATING ? "floating" : "planar") +
-                             " root joint: a JointState carries no multi-dof joint, so --bag "
-                             "takes a fixed-root model, its base pose from tf with world_frame");
+  // a bag's moving base comes from its tf: the pose of the root joint's
+  // child in the joint's parent (a JointState carries no multi-dof joint),
+  // world_frame for the floating joint it adds, else the URDF's root link
+  const std::string base_frame =
+      !o.world_frame.empty() ? o.world_frame : root.body ? m->link_name[m->body_link[0]] : "";
   // the inputs: STATES.csv and WRENCHES.csv, or the same tables from a bag
   jk::csv::Table states;
   std::vector<jk::csv::Table> wrenches;  // per file or topic
@@ -1065,7 +1067,7 @@ void run(Options o) {
     if (!o.wrenches.empty()) wrenches.push_back(jk::csv::read(o.wrenches));
   } else {
     jk::bag::Trial trial = jk::bag::read_trial(o.bag, *m, o.joint_states, o.bag_wrenches,
-                                                   o.world_frame, warn);
+                                                   base_frame, warn);
     states = std::move(trial.states);
     wrenches = std::move(trial.wrenches);
     if (!o.out_bag.empty())
