@@ -728,6 +728,15 @@ class BagBaseTest(BaseTest):
                                                 "world_frame 'world'"])
         self.assertIn("extrapolation", msg.lower())
 
+    def test_own_root_without_a_pose_at_a_stamp(self):
+        urdf = self.write("own_floating.urdf", LIMB["floating"])
+        b = self.bags
+        b.BagTest.expect_bag_error(self, ["--urdf", urdf, "--bag", self.write_bag(tf_rows=100),
+                                          "--wrench", "/plate/wrench=arm"],
+                                   b.AT_STAMP, topic="/joint_states", st=b.stamp(self.t[100]),
+                                   words=["no base pose", "root link 'pelvis' in 'world' (the "
+                                          "URDF's root link, above joint 'base')"])
+
     def assert_bag_matches_csv(self, urdf, bag, states, wrenches, *extra):
         """The bag path's output equals the CSV path's to 1e-9; returns the
         bag path's stderr."""

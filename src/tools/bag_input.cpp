@@ -564,6 +564,11 @@ void read_base_pose(BagTf &tf, const jk_model &m, const std::string &world_frame
       u2(m.body_plane[9], m.body_plane[10], m.body_plane[11]),
       axis(m.body_axis[3], m.body_axis[4], m.body_axis[5]);
   s->base.assign(planar ? 3 : 7, std::vector<double>(s->stamps.size()));
+  // world_frame's own floating joint has no link above it; a URDF's root joint does
+  const std::string frame_name =
+      m.body_link[0] < 0 ? "world_frame '" + world_frame + "'"
+                         : "'" + world_frame + "' (the URDF's root link, above joint '" +
+                               m.body_jntname[1] + "')";
   double prev[4] = {0, 0, 0, 1}, off_plane = 0, tilt = 0;
   for (std::size_t row = 0; row < s->stamps.size(); row++) {
     double x[7];
@@ -571,7 +576,7 @@ void read_base_pose(BagTf &tf, const jk_model &m, const std::string &world_frame
     if (!tf.pose_quat(world_frame, root, s->stamps[row], x, x + 3, &why))
       fail(at_stamp(where_topic, s->stamps[row]),
            "no base pose: the bag's tf (/tf, /tf_static) has no transform of the root link '" +
-               root + "' in world_frame '" + world_frame + "' at this stamp: " + why);
+               root + "' in " + frame_name + " at this stamp: " + why);
     tf2::Transform T(tf2::Quaternion(x[3], x[4], x[5], x[6]), tf2::Vector3(x[0], x[1], x[2]));
     if (!at_origin) {
       T = origin_inverse * T;
