@@ -144,7 +144,10 @@ void jk_link_pose(const jk_model *m, const jk_data *d, int link, double rot[9], 
 void jk_integrate_q(const jk_model *m, const double *q, const double *v, double dt, double *q_out);
 
 /* One classical Runge-Kutta 4 step of the forward dynamics (ABA) with tau
- * and fext held constant over the step. q, qd -> q_out, qd_out (may alias). */
+ * and fext held constant over the step. q, qd -> q_out, qd_out (may alias).
+ * Fourth order for every joint: a floating joint's orientation by RKMK (the
+ * exponential map with the dexp^-1 correction), its position with each
+ * stage's rotation. */
 int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
            const double *fext, double dt, double *q_out, double *qd_out);
 

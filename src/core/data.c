@@ -6,7 +6,7 @@
 
 /* ------------------------------------------------------------------- data */
 
-/* the deepest nesting: jk_rk4 (10 nv + 2 nq) around jk_aba (45 nbody +
+/* the deepest nesting: jk_rk4 (13 nv + 2 nq) around jk_aba (45 nbody +
  * 13 nv; with mimic joints an RNEA pass, 18 nbody, or CRBA's 10 nbody), and
  * jk_coriolis_matrix (24 nv + 16 nbody); with room to spare. The tests
  * check maxstack against it after every algorithm on random models. */

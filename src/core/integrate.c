@@ -14,6 +14,20 @@ static void quat_mul(double r[4], const double a[4], const double b[4]) {
   r[3] = w;
 }
 
+/* out = qu exp(w dt), the body-frame rotation w dt applied on the right, normalised */
+static void quat_step(double out[4], const double qu[4], const double w[3], double dt) {
+  double dq[4], qn[4];
+  double th = sqrt(jk3_dot(w, w)) * dt;
+  double s = th > 1e-12 ? sin(th / 2) / (th / dt) : dt / 2;
+  dq[0] = w[0] * s;
+  dq[1] = w[1] * s;
+  dq[2] = w[2] * s;
+  dq[3] = cos(th / 2);
+  quat_mul(qn, qu, dq);
+  double n = sqrt(qn[0] * qn[0] + qn[1] * qn[1] + qn[2] * qn[2] + qn[3] * qn[3]);
+  for (int k = 0; k < 4; k++) out[k] = qn[k] / n;
+}
+
 void jk_integrate_q(const jk_model *m, const double *q, const double *v, double dt, double *q_out) {
   for (int i = 1; i < m->nbody; i++) {
     int qa = m->body_qadr[i], va = m->body_dofadr[i];
@@ -23,20 +37,54 @@ void jk_integrate_q(const jk_model *m, const double *q, const double *v, double 
     }
     /* position moves with the body-frame linear velocity seen in the parent;
      * orientation by the exponential map of the body-frame angular velocity */
-    double R[9], dp[3], dq[4], qn[4];
-    const double *w = v + va, *lin = v + va + 3, *qu = q + qa + 3;
+    double R[9], dp[3], qn[4];
+    const double *qu = q + qa + 3;
     jk_quat_to_rot(R, qu);
-    jk3_mul(dp, R, lin);
-    double th = sqrt(jk3_dot(w, w)) * dt;
-    double s = th > 1e-12 ? sin(th / 2) / (th / dt) : dt / 2;
-    dq[0] = w[0] * s;
-    dq[1] = w[1] * s;
-    dq[2] = w[2] * s;
-    dq[3] = cos(th / 2);
-    quat_mul(qn, qu, dq);
-    double n = sqrt(qn[0] * qn[0] + qn[1] * qn[1] + qn[2] * qn[2] + qn[3] * qn[3]);
+    jk3_mul(dp, R, v + va + 3);
+    quat_step(qn, qu, v + va, dt);
     for (int k = 0; k < 3; k++) q_out[qa + k] = q[qa + k] + dp[k] * dt;
-    for (int k = 0; k < 4; k++) q_out[qa + 3 + k] = qn[k] / n;
+    memcpy(q_out + qa + 3, qn, sizeof qn);
+  }
+}
+
+/* The slope of the configuration at a stage (q, v) of jk_rk4, in v's
+ * coordinates: v itself, but for a floating joint [w'; p'] with p' = R v_lin
+ * in the parent's axes and w' = dexp^-1 of the body angular velocity at the
+ * stage's rotation vector u (R = R_0 exp(u), u in K_u; RKMK, Munthe-Kaas
+ * 1998: w' = w + u x w / 2 + u x (u x w) / 12, the terms that fourth order
+ * needs). */
+static void rk4_slope(const jk_model *m, const double *q, const double *v, const double *K_prev,
+                      double t, double *K) {
+  if (m->nv) memcpy(K, v, (size_t)m->nv * sizeof(double));
+  for (int i = 1; i < m->nbody; i++) {
+    if (m->body_jnttype[i] != JK_JOINT_FLOATING) continue;
+    int va = m->body_dofadr[i];
+    const double *w = v + va;
+    double R[9], u[3] = {0, 0, 0}, uw[3], uuw[3];
+    jk_quat_to_rot(R, q + m->body_qadr[i] + 3);
+    jk3_mul(K + va + 3, R, v + va + 3);
+    if (K_prev)
+      for (int k = 0; k < 3; k++) u[k] = t * K_prev[va + k]; /* the stage's u */
+    jk3_cross(uw, u, w);
+    jk3_cross(uuw, u, uw);
+    for (int k = 0; k < 3; k++) K[va + k] = w[k] + 0.5 * uw[k] + uuw[k] / 12;
+  }
+}
+
+/* q_out = q0 moved by t K (K from rk4_slope): q0 + t K, but for a floating
+ * joint the position by t p' and the orientation by exp(t w') */
+static void rk4_move(const jk_model *m, const double *q0, const double *K, double t,
+                     double *q_out) {
+  for (int i = 1; i < m->nbody; i++) {
+    int qa = m->body_qadr[i], va = m->body_dofadr[i];
+    if (m->body_jnttype[i] != JK_JOINT_FLOATING) {
+      for (int k = 0; k < m->body_nv[i]; k++) q_out[qa + k] = q0[qa + k] + K[va + k] * t;
+      continue;
+    }
+    double qn[4];
+    quat_step(qn, q0 + qa + 3, K + va, t);
+    for (int k = 0; k < 3; k++) q_out[qa + k] = q0[qa + k] + K[va + 3 + k] * t;
+    memcpy(q_out + qa + 3, qn, sizeof qn);
   }
 }
 
@@ -48,27 +96,34 @@ int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, con
   if (!isfinite(dt) || dt <= 0) return jk_fail(d, JK_E_ARG, "time step %g is not positive", dt);
   int nv = m->nv, nq = m->nq;
   size_t mark = jk_stack_mark(d);
-  double *k1 = jk_stack_alloc(d, 10 * (size_t)nv + 2 * (size_t)nq), *k2 = k1 + nv, *k3 = k2 + nv,
+  /* accelerations k, velocities v and configuration slopes K of the four
+   * stages (rk4_slope), K's weighted mean Ks, the stage configuration qs */
+  double *k1 = jk_stack_alloc(d, 13 * (size_t)nv + 2 * (size_t)nq), *k2 = k1 + nv, *k3 = k2 + nv,
          *k4 = k3 + nv;
-  double *v2 = k4 + nv, *v3 = v2 + nv, *v4 = v3 + nv, *vs = v4 + nv, *v0 = vs + nv;
-  double *qs = v0 + nv, *q0 = qs + nq;
+  double *v0 = k4 + nv, *v2 = v0 + nv, *v3 = v2 + nv, *v4 = v3 + nv;
+  double *K1 = v4 + nv, *K2 = K1 + nv, *K3 = K2 + nv, *K4 = K3 + nv, *Ks = K4 + nv;
+  double *qs = Ks + nv, *q0 = qs + nq;
   /* copies so that q_out, qd_out may alias q, qd */
   if (nq) memcpy(q0, q, (size_t)nq * sizeof(double)); /* NULL when empty */
   if (nv) memcpy(v0, qd, (size_t)nv * sizeof(double));
   int rc = jk_aba(m, d, q0, v0, tau, fext, k1);
+  rk4_slope(m, q0, v0, NULL, 0, K1);
   if (!rc) {
     for (int k = 0; k < nv; k++) v2[k] = v0[k] + 0.5 * dt * k1[k];
-    jk_integrate_q(m, q0, v0, 0.5 * dt, qs);
+    rk4_move(m, q0, K1, 0.5 * dt, qs);
+    rk4_slope(m, qs, v2, K1, 0.5 * dt, K2);
     rc = jk_aba(m, d, qs, v2, tau, fext, k2);
   }
   if (!rc) {
     for (int k = 0; k < nv; k++) v3[k] = v0[k] + 0.5 * dt * k2[k];
-    jk_integrate_q(m, q0, v2, 0.5 * dt, qs);
+    rk4_move(m, q0, K2, 0.5 * dt, qs);
+    rk4_slope(m, qs, v3, K2, 0.5 * dt, K3);
     rc = jk_aba(m, d, qs, v3, tau, fext, k3);
   }
   if (!rc) {
     for (int k = 0; k < nv; k++) v4[k] = v0[k] + dt * k3[k];
-    jk_integrate_q(m, q0, v3, dt, qs);
+    rk4_move(m, q0, K3, dt, qs);
+    rk4_slope(m, qs, v4, K3, dt, K4);
     rc = jk_aba(m, d, qs, v4, tau, fext, k4);
   }
   if (rc) {
@@ -76,10 +131,10 @@ int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, con
     return rc;
   }
   for (int k = 0; k < nv; k++) {
-    vs[k] = (v0[k] + 2 * v2[k] + 2 * v3[k] + v4[k]) / 6;
+    Ks[k] = (K1[k] + 2 * K2[k] + 2 * K3[k] + K4[k]) / 6;
     qd_out[k] = v0[k] + dt * (k1[k] + 2 * k2[k] + 2 * k3[k] + k4[k]) / 6;
   }
-  jk_integrate_q(m, q0, vs, dt, q_out);
+  rk4_move(m, q0, Ks, dt, q_out);
   jk_stack_free(d, mark);
   return JK_OK;
 }
