@@ -28,23 +28,34 @@ static void quat_step(double out[4], const double qu[4], const double w[3], doub
   for (int k = 0; k < 4; k++) out[k] = qn[k] / n;
 }
 
-void jk_integrate_q(const jk_model *m, const double *q, const double *v, double dt, double *q_out) {
+/* q_out = q0 moved by t K: q0 + t K, but for a floating joint the
+ * orientation by exp(t w) and the position by t p', where p' is K's linear
+ * part turned by q0's rotation (body_linear: jk_integrate_q's body-frame
+ * velocity) or that part as it is (jk_rk4's slopes, already in the parent's
+ * axes) */
+static void move_q(const jk_model *m, const double *q0, const double *K, double t, int body_linear,
+                   double *q_out) {
   for (int i = 1; i < m->nbody; i++) {
     int qa = m->body_qadr[i], va = m->body_dofadr[i];
     if (m->body_jnttype[i] != JK_JOINT_FLOATING) {
-      for (int k = 0; k < m->body_nv[i]; k++) q_out[qa + k] = q[qa + k] + v[va + k] * dt;
+      for (int k = 0; k < m->body_nv[i]; k++) q_out[qa + k] = q0[qa + k] + K[va + k] * t;
       continue;
     }
-    /* position moves with the body-frame linear velocity seen in the parent;
-     * orientation by the exponential map of the body-frame angular velocity */
-    double R[9], dp[3], qn[4];
-    const double *qu = q + qa + 3;
-    jk_quat_to_rot(R, qu);
-    jk3_mul(dp, R, v + va + 3);
-    quat_step(qn, qu, v + va, dt);
-    for (int k = 0; k < 3; k++) q_out[qa + k] = q[qa + k] + dp[k] * dt;
+    double R[9], turned[3], qn[4];
+    const double *qu = q0 + qa + 3, *dp = K + va + 3;
+    if (body_linear) {
+      jk_quat_to_rot(R, qu);
+      jk3_mul(turned, R, dp);
+      dp = turned;
+    }
+    quat_step(qn, qu, K + va, t);
+    for (int k = 0; k < 3; k++) q_out[qa + k] = q0[qa + k] + dp[k] * t;
     memcpy(q_out + qa + 3, qn, sizeof qn);
   }
+}
+
+void jk_integrate_q(const jk_model *m, const double *q, const double *v, double dt, double *q_out) {
+  move_q(m, q, v, dt, 1, q_out);
 }
 
 /* The slope of the configuration at a stage (q, v) of jk_rk4, in v's
@@ -71,23 +82,6 @@ static void rk4_slope(const jk_model *m, const double *q, const double *v, const
   }
 }
 
-/* q_out = q0 moved by t K (K from rk4_slope): q0 + t K, but for a floating
- * joint the position by t p' and the orientation by exp(t w') */
-static void rk4_move(const jk_model *m, const double *q0, const double *K, double t,
-                     double *q_out) {
-  for (int i = 1; i < m->nbody; i++) {
-    int qa = m->body_qadr[i], va = m->body_dofadr[i];
-    if (m->body_jnttype[i] != JK_JOINT_FLOATING) {
-      for (int k = 0; k < m->body_nv[i]; k++) q_out[qa + k] = q0[qa + k] + K[va + k] * t;
-      continue;
-    }
-    double qn[4];
-    quat_step(qn, q0 + qa + 3, K + va, t);
-    for (int k = 0; k < 3; k++) q_out[qa + k] = q0[qa + k] + K[va + 3 + k] * t;
-    memcpy(q_out + qa + 3, qn, sizeof qn);
-  }
-}
-
 int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, const double *tau,
            const double *fext, double dt, double *q_out, double *qd_out) {
   if (!m || !d) return JK_E_ARG;
@@ -107,22 +101,22 @@ int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, con
   if (nq) memcpy(q0, q, (size_t)nq * sizeof(double)); /* NULL when empty */
   if (nv) memcpy(v0, qd, (size_t)nv * sizeof(double));
   int rc = jk_aba(m, d, q0, v0, tau, fext, k1);
-  rk4_slope(m, q0, v0, NULL, 0, K1);
   if (!rc) {
+    rk4_slope(m, q0, v0, NULL, 0, K1);
     for (int k = 0; k < nv; k++) v2[k] = v0[k] + 0.5 * dt * k1[k];
-    rk4_move(m, q0, K1, 0.5 * dt, qs);
+    move_q(m, q0, K1, 0.5 * dt, 0, qs);
     rk4_slope(m, qs, v2, K1, 0.5 * dt, K2);
     rc = jk_aba(m, d, qs, v2, tau, fext, k2);
   }
   if (!rc) {
     for (int k = 0; k < nv; k++) v3[k] = v0[k] + 0.5 * dt * k2[k];
-    rk4_move(m, q0, K2, 0.5 * dt, qs);
+    move_q(m, q0, K2, 0.5 * dt, 0, qs);
     rk4_slope(m, qs, v3, K2, 0.5 * dt, K3);
     rc = jk_aba(m, d, qs, v3, tau, fext, k3);
   }
   if (!rc) {
     for (int k = 0; k < nv; k++) v4[k] = v0[k] + dt * k3[k];
-    rk4_move(m, q0, K3, dt, qs);
+    move_q(m, q0, K3, dt, 0, qs);
     rk4_slope(m, qs, v4, K3, dt, K4);
     rc = jk_aba(m, d, qs, v4, tau, fext, k4);
   }
@@ -134,7 +128,7 @@ int jk_rk4(const jk_model *m, jk_data *d, const double *q, const double *qd, con
     Ks[k] = (K1[k] + 2 * K2[k] + 2 * K3[k] + K4[k]) / 6;
     qd_out[k] = v0[k] + dt * (k1[k] + 2 * k2[k] + 2 * k3[k] + k4[k]) / 6;
   }
-  rk4_move(m, q0, Ks, dt, q_out);
+  move_q(m, q0, Ks, dt, 0, q_out);
   jk_stack_free(d, mark);
   return JK_OK;
 }
