@@ -25,6 +25,7 @@
 #include "bag_check.h"
 #include "jk/dynamics.h"
 #include "joint_kinetics/wrench_msg.h"
+#include "moving_base.h"
 
 namespace jk {
 namespace bag {
@@ -672,12 +673,11 @@ Trial read_trial(const std::string &path, const jk_model &m, const std::string &
       t.names.push_back("qd:" + joints[s.used[u]].name);
       t.columns.push_back(s.qd[u]);
     }
-  // the root's columns, as STATES.csv names them
-  static const char *const kFloating[7] = {"x", "y", "z", "qx", "qy", "qz", "qw"},
-                           *const kPlanar[3] = {"x", "y", "theta"};
+  // the root's columns, as STATES.csv names them (m's root joint is one
+  // find_root takes: the caller has checked it)
+  const base::Root root = s.base.empty() ? base::Root() : base::find_root(m, path);
   for (std::size_t c = 0; c < s.base.size(); c++) {
-    t.names.push_back(std::string("q:") + m.body_jntname[1] + ":" +
-                      (s.base.size() == 3 ? kPlanar : kFloating)[c]);
+    t.names.push_back("q:" + root.joint + ":" + root.q_suffix[c]);
     t.columns.push_back(s.base[c]);
   }
   locate_rows(&t, s.stamps);
