@@ -578,7 +578,13 @@ void read_base_pose(BagTf &tf, const jk_model &m, const std::string &world_frame
       fail(at_stamp(where_topic, s->stamps[row]),
            "no base pose: the bag's tf (/tf, /tf_static) has no transform of the root link '" +
                root + "' in " + frame_name + " at this stamp: " + why);
-    tf2::Transform T(tf2::Quaternion(x[3], x[4], x[5], x[6]), tf2::Vector3(x[0], x[1], x[2]));
+    // as a transform only where needed: the floating joint world_frame
+    // adds has no origin, and its x is used as it is
+    tf2::Transform T;
+    if (!at_origin || planar) {
+      T.setRotation(tf2::Quaternion(x[3], x[4], x[5], x[6]));
+      T.setOrigin(tf2::Vector3(x[0], x[1], x[2]));
+    }
     if (!at_origin) {
       T = origin_inverse * T;
       const tf2::Quaternion u = T.getRotation();
