@@ -680,20 +680,16 @@ class BagBaseTest(BaseTest):
         common.write_csv(wrenches, [("time", times)] + [(n, np.array(v)) for n, v in cols.items()])
         return states, wrenches
 
-    def bag_args(self, bag):
-        return ["--urdf", self.urdf_path, "--bag", bag, "--wrench", "/plate/wrench=arm",
+    def bag_args(self, bag, urdf=None):
+        return ["--urdf", urdf or self.urdf_path, "--bag", bag, "--wrench", "/plate/wrench=arm",
                 "--wrench", "/pelvis/wrench=pelvis"]
 
     def test_bag_matches_csv(self):
         bag = self.write_bag()
         states, wrenches = self.write_csv()
-        ref = self.analyze("--urdf", self.urdf_path, "--world-frame", "world", "--states", states,
-                           "--wrenches", wrenches)
-        got = self.analyze(*self.bag_args(bag), "--world-frame", "world")
-        self.assertEqual(got[0], ref[0])
+        ref, got, _ = self.assert_bag_matches_csv(self.urdf_path, bag, states, wrenches,
+                                                  "--world-frame", "world")
         self.assertIn("tau:pelvis_root:vz", ref[0])
-        for name in ref[0]:
-            np.testing.assert_allclose(got[1][name], ref[1][name], rtol=0, atol=1e-9, err_msg=name)
         # world_frame from the node's yaml: the same
         params = self.write("node.yaml", "world_frame: world\n")
         again = self.analyze(*self.bag_args(bag), "--params", params)
@@ -738,19 +734,18 @@ class BagBaseTest(BaseTest):
                                           "URDF's root link, above joint 'base')"])
 
     def assert_bag_matches_csv(self, urdf, bag, states, wrenches, *extra):
-        """The bag path's output equals the CSV path's to 1e-9; returns the
-        bag path's stderr."""
+        """The bag path's output (bag_args, with urdf) equals the CSV path's to
+        1e-9; returns both outputs and the bag path's stderr."""
         ref = self.analyze("--urdf", urdf, "--states", states, "--wrenches", wrenches, *extra)
         out = self.path("out.csv")
-        rc, _, err = self.run_tool("--urdf", urdf, "--bag", bag, "--wrench", "/plate/wrench=arm",
-                                   "--wrench", "/pelvis/wrench=pelvis", *extra, "--out", out)
+        rc, _, err = self.run_tool(*self.bag_args(bag, urdf), *extra, "--out", out)
         self.assertEqual(rc, 0, err)
         with open(out) as f:
             got = common.parse_csv(f.read())
         self.assertEqual(got[0], ref[0])
         for name in ref[0]:
             np.testing.assert_allclose(got[1][name], ref[1][name], rtol=0, atol=1e-9, err_msg=name)
-        return ref, err
+        return ref, got, err
 
     def test_own_floating_root_in_a_bag(self):
         # the URDF's own floating joint 'base' from its root link 'world' to
@@ -770,7 +765,7 @@ class BagBaseTest(BaseTest):
                  np.array([quat_mul(q0c, uk) for uk in self.u]))):
             urdf = self.write(name, xml)
             states, wrenches = self.write_csv(floating_columns("base", p, u))
-            ref, _ = self.assert_bag_matches_csv(urdf, bag, states, wrenches)
+            ref, _, _ = self.assert_bag_matches_csv(urdf, bag, states, wrenches)
             self.assertIn("tau:base:vz", ref[0])
         import rosbag
         out_bag = self.path("own_kinetics.bag")
@@ -803,7 +798,7 @@ class BagBaseTest(BaseTest):
 
         states, wrenches = self.write_csv([("q:base:x", x), ("q:base:y", y), ("q:base:theta", theta)],
                                           mid_pose)
-        ref, err = self.assert_bag_matches_csv(urdf, bag, states, wrenches, "--gravity", "0,-9.81,0")
+        ref, _, err = self.assert_bag_matches_csv(urdf, bag, states, wrenches, "--gravity", "0,-9.81,0")
         self.assertIn("tau:base:theta", ref[0])
         self.assertIn("leaves the plane of the planar joint 'base' (up to 0.002000 m", err)
 
