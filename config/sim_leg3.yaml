@@ -78,10 +78,19 @@ damping: 300.0
 friction: 0.8
 slip_velocity: 0.1
 
-# The force plate's tf frame: a static transform hip -> force_plate on
-# /tf_static (origin ground_point, z = ground_normal, x = hip x projected on
-# the ground), in which force_plate/wrench is published (force on the foot
-# by the ground, moment about the plate origin).
+# A moving base: a file of the root link's path in world_frame (rows x, y, z
+# of Fourier series, m, in data/leg3_walk_fourier.csv's format with the
+# header word "axis"; a missing row is 0). "" = the hip is fixed and is the
+# world. With a path the hip translates (it does not turn), gravity, the
+# ground and the plate are in world_frame, and world_frame -> hip goes out on
+# /tf at every step's stamp (config/sim_leg3_moving_hip.yaml sets it).
+base_trajectory: ""
+world_frame: world
+# The force plate's tf frame: a static transform hip (or, with a
+# base_trajectory, world_frame) -> force_plate on /tf_static (origin
+# ground_point, z = ground_normal, x = the world's x projected on the
+# ground), in which force_plate/wrench is published (force on the foot by
+# the ground, moment about the plate origin).
 force_plate_frame: force_plate
 
 # Simulated seconds before jk_simulator exits (status 0); 0 = run forever.

@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """Writes data/leg3_walk_fourier.csv, the walking-like trajectory that
-jk_simulator's built-in controller tracks on urdf/leg3.urdf:
+jk_simulator's built-in controller tracks on urdf/leg3.urdf, and
+data/leg3_hip_fourier.csv, the pelvis path it moves the hip along with
+base_trajectory set (config/sim_leg3_moving_hip.yaml):
 
-    /usr/bin/python3 scripts/make_sim_trajectory.py [OUT.csv]
+    /usr/bin/python3 scripts/make_sim_trajectory.py [OUT.csv [HIP_OUT.csv]]
 
 Deterministic (a least-squares fit, no randomness).
 
@@ -17,14 +19,29 @@ D. A. Winter, "The Biomechanics and Motor Control of Human Gait" (2nd ed.,
 dorsiflexion; rad). Time origin t = 0 is heel strike (0 % of the cycle).
 
 One deliberate change: more ankle dorsiflexion in swing (peak 15 deg at
-88 % instead of Winter's ~0 to 2 deg). leg3's hip is fixed, so the pelvis's
-vertical motion (~5 cm, highest in mid-stance) is missing and the ground
-must be flat in the hip frame: with Winter's swing ankle the toe would scuff
+88 % instead of Winter's ~0 to 2 deg). With the hip fixed (the simulator's
+default) the pelvis's vertical motion (~5 cm, highest in mid-stance) is
+missing and the ground is flat in the hip frame: with Winter's swing ankle the toe would scuff
 the ground that the foot presses into in stance. With this change and the
 ground at y = -0.90 m (config/sim_leg3.yaml) the commanded heel and toe
 (foot-frame x = -0.04 and 0.17 m on the sole) clear the ground by >= 11 mm
 in swing and are commanded up to ~27 mm below it in stance (heel ~10 % to
 42 %, toe ~10 % to 54 % of the cycle).
+
+The pelvis path. In walking the pelvis rises and falls twice per stride
+(~5 cm), highest in mid-stance and mid-swing, which is what keeps the stance
+foot on a flat floor. Here its height is the least-squares 3-harmonic fit
+that makes the commanded sole's lowest point (heel or ball) reach a
+double-humped depth below the ground over 10-54 % of the cycle (10 mm plus
+gaussians of 7 % width, 22 mm at 17 % and 20 mm at 50 %), pulled weakly
+towards 0 elsewhere: the stance leg is pressed into the ground most at
+loading and at push-off, as a body's weight presses it in walking. The
+result: 4.7 cm peak to peak, highest at ~33 % and ~89 %, lowest at ~11 %
+and ~61 %, and the swing foot clears the ground by >= 17 mm. In simulation
+the vertical force then has walking's two humps (~770 N at 16 %, ~480 N at
+32 %, ~700 N at 44 %; docs/simulator.md). No fore-aft motion: on the treadmill the
+stance foot moves with the belt, and a fore-aft pelvis oscillation would
+make it slip.
 
 File format (CSV, '#' lines are comments): one row per joint,
     joint,period,c0,c1,s1,c2,s2,...
@@ -38,7 +55,7 @@ import sys
 import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from make_example_trial import ANKLE, HIP, KNEE, STRIDE  # noqa: E402
+from make_example_trial import ANKLE, HIP, KNEE, STRIDE, sole_point  # noqa: E402
 
 # Winter's ankle in stance, more dorsiflexion in swing (header)
 SIM_ANKLE = [p for p in ANKLE if p[0] <= 62] + [(68, -6), (75, 6), (82, 13), (88, 15), (95, 5)]
@@ -46,6 +63,9 @@ SIM_ANKLE = [p for p in ANKLE if p[0] <= 62] + [(68, -6), (75, 6), (82, 13), (88
 # leg3's convention: knee flexion is negative there)
 JOINTS = [("hip_joint", HIP, 5, 1.0), ("knee_joint", KNEE, 6, -1.0), ("ankle_joint", SIM_ANKLE, 6, 1.0)]
 HARMONICS = max(h for _, _, h, _ in JOINTS)
+GROUND = -0.90  # m below the hip: config/sim_leg3.yaml's ground_point
+SOLE_X = (-0.04, 0.17)  # heel and ball, foot frame: its contact_points
+HIP_HARMONICS = 3
 
 
 def fit(points, harmonics):
@@ -58,9 +78,35 @@ def fit(points, harmonics):
     return np.linalg.lstsq(basis, y, rcond=None)[0]
 
 
+def series(coef, pct):
+    """The periodic series [c0, c1, s1, ...] at pct (% of the cycle)."""
+    x = np.asarray(pct) / 100.0 * 2 * math.pi
+    return coef[0] + sum(coef[2 * k - 1] * np.cos(k * x) + coef[2 * k] * np.sin(k * x)
+                         for k in range(1, (len(coef) - 1) // 2 + 1))
+
+
+def hip_height(joint_coef):
+    """The pelvis height's series (m; header) for the joint series (rad)."""
+    pct = np.linspace(0, 100, 1101)
+    q = [series(c, pct) for c in joint_coef]
+    lowest = np.minimum(*(sole_point(q, x)[1] for x in SOLE_X))  # in the hip frame
+    bump = lambda centre: np.exp(-0.5 * ((pct - centre) / 7.0) ** 2)
+    depth = 0.010 + 0.022 * bump(17) + 0.020 * bump(50)
+    stance = (pct >= 10) & (pct <= 54)
+    # hip height h with GROUND - (h + lowest) = depth in stance
+    want = np.where(stance, GROUND - lowest - depth, 0.0)
+    weight = np.where(stance, 1.0, 0.05)
+    x = pct / 100.0 * 2 * math.pi
+    basis = np.column_stack(
+        [np.ones_like(x)] + [f(k * x) for k in range(1, HIP_HARMONICS + 1) for f in (np.cos, np.sin)])
+    return np.linalg.lstsq(basis * weight[:, None], want * weight, rcond=None)[0]
+
+
 def main():
-    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(
-        os.path.dirname(os.path.abspath(__file__)), "..", "data", "leg3_walk_fourier.csv")
+    here = os.path.dirname(os.path.abspath(__file__))
+    out = sys.argv[1] if len(sys.argv) > 1 else os.path.join(here, "..", "data", "leg3_walk_fourier.csv")
+    hip_out = sys.argv[2] if len(sys.argv) > 2 else os.path.join(here, "..", "data", "leg3_hip_fourier.csv")
+    joint_coef = []
     with open(out, "w") as f:
         f.write("# leg3.urdf walking-like joint trajectory for jk_simulator (controller: trajectory).\n"
                 "# Written by scripts/make_sim_trajectory.py: least-squares truncated Fourier series\n"
@@ -76,6 +122,15 @@ def main():
             coef = np.zeros(1 + 2 * HARMONICS)
             coef[:1 + 2 * harmonics] = sign * np.radians(fit(points, harmonics))
             f.write("%s,%.3f,%s\n" % (name, STRIDE, ",".join("%.12g" % c for c in coef)))
+            joint_coef.append(coef)
+    with open(hip_out, "w") as f:
+        f.write("# leg3.urdf pelvis path for jk_simulator (base_trajectory): the hip's height in the\n"
+                "# world over the stride of leg3_walk_fourier.csv, written by scripts/make_sim_trajectory.py\n"
+                "# (the script says how it is made). x and z stay 0. m:\n"
+                "# p(t) = c0 + sum_k c_k cos(2 pi k t / period) + s_k sin(2 pi k t / period).\n")
+        cols = ["c0"] + ["%s%d" % (c, k) for k in range(1, HIP_HARMONICS + 1) for c in ("c", "s")]
+        f.write("axis,period," + ",".join(cols) + "\n")
+        f.write("y,%.3f,%s\n" % (STRIDE, ",".join("%.12g" % c for c in hip_height(joint_coef))))
     return 0
 
 

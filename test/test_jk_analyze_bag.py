@@ -789,19 +789,14 @@ class BadBagTest(BagTest):
 
 
 class SimulatorBagTest(BagTest):
-    def test_against_the_simulators_true_efforts(self):
-        """data/leg3_sim.bag: the simulator's walk (1 kHz joint states with
-        velocities, a force plate on /tf_static) and the efforts it applied.
-        Unfiltered, positions differentiated twice by central differences:
-        the error is the O(h^2) difference error, except around heel strikes,
-        where the contact force steps within 1 ms and a central difference
-        spreads the step in acceleration over 2 ms (the largest errors, tens
-        of N m for a sample or two). Bound: RMS below 3 % of each joint's
-        peak effort (measured: 1.9 / 1.4 / 0.8 %)."""
-        sim = os.path.join(base.SRC, "data", "leg3_sim.bag")
-        out = self.path("sim.csv")
+    def error_against_truth(self, name, *args):
+        """jk_analyze on data/NAME (node yaml config/demo_leg3.yaml, ARGS
+        added) against the bag's /true_efforts: the RMS error per joint in
+        N m, and each joint's peak true effort."""
+        sim = os.path.join(base.SRC, "data", name)
+        out = self.path(name + ".csv")
         rc, _, err = self.run_tool("--urdf", self.leg, "--bag", sim, "--params",
-                                   os.path.join(base.SRC, "config", "demo_leg3.yaml"), "--out", out)
+                                   os.path.join(base.SRC, "config", "demo_leg3.yaml"), *args, "--out", out)
         self.assertEqual(rc, 0, err)
         _, cols = read_csv(out)
         truth, t0 = {}, None
@@ -811,10 +806,40 @@ class SimulatorBagTest(BagTest):
                     t0 = m.header.stamp
                 if topic == "/true_efforts":
                     truth[m.header.stamp.to_nsec()] = dict(zip(m.name, m.effort))
+        rms, peak = {}, {}
         for j in JOINTS:
             true = np.array([truth[t0.to_nsec() + int(round(t * 1e9))][j] for t in cols["time"]])
-            rms = np.sqrt(np.mean((cols["tau:" + j] - true) ** 2))
-            self.assertLess(rms, 0.03 * np.max(np.abs(true)), j)
+            rms[j] = np.sqrt(np.mean((cols["tau:" + j] - true) ** 2))
+            peak[j] = np.max(np.abs(true))
+        return rms, peak
+
+    def test_against_the_simulators_true_efforts(self):
+        """data/leg3_sim.bag: the simulator's walk (1 kHz joint states with
+        velocities, a force plate on /tf_static) and the efforts it applied.
+        Unfiltered, positions differentiated twice by central differences:
+        the error is the O(h^2) difference error, except around heel strikes,
+        where the contact force steps within 1 ms and a central difference
+        spreads the step in acceleration over 2 ms (the largest errors, tens
+        of N m for a sample or two). Bound: RMS below 3 % of each joint's
+        peak effort (measured: 1.9 / 1.4 / 0.8 %)."""
+        rms, peak = self.error_against_truth("leg3_sim.bag")
+        for j in JOINTS:
+            self.assertLess(rms[j], 0.03 * peak[j], j)
+
+    def test_moving_hip_against_the_simulators_true_efforts(self):
+        """data/leg3_sim_moving_hip.bag: the same walk with the hip rising and
+        falling 4.7 cm twice a stride (config/sim_leg3_moving_hip.yaml), world
+        -> hip on /tf at every sample. With --world-frame world the hip's
+        motion from the bag's tf enters the dynamics: the same bound as the
+        fixed hip's, 3 % of each joint's peak (measured: 1.5 / 1.4 / 0.7 %).
+        Without it the hip's acceleration (up to 3 m/s^2) is missed and the
+        hip's error doubles (measured 3.0 %, 2.0x): asserted > 1.5x, so that
+        a base motion read but not used fails."""
+        rms, peak = self.error_against_truth("leg3_sim_moving_hip.bag", "--world-frame", "world")
+        for j in JOINTS:
+            self.assertLess(rms[j], 0.03 * peak[j], j)
+        fixed, _ = self.error_against_truth("leg3_sim_moving_hip.bag")
+        self.assertGreater(fixed["hip_joint"], 1.5 * rms["hip_joint"])
 
 
 if __name__ == "__main__":

@@ -156,13 +156,26 @@ TEST(Simulation, SlidingBoxDeceleratesAtMuG) {
   EXPECT_NEAR(s.qd()[3], expected, 0.005 * (v0 - expected));
 }
 
+// A base path moving the hip forward, up and sideways (m; period 1.1 s, a
+// few mm and cm/s at t = 0, so that the walk's stance poses still load the
+// foot).
+Trajectory test_base_path() {
+  return Trajectory(1.1, {{0.0, 0.0, 0.01}, {-0.004, 0.003, 0.004, -0.002, 0.001}, {0.0, 0.0, 0.002}});
+}
+
 // The plate wrench equals the stated contact law applied to each point,
 // computed here from the core's forward kinematics and central differences
 // of the point positions (for the velocities), summed, moved to the plate
-// origin and turned into plate axes. Tolerance: the central differences with
+// origin and turned into plate axes. With a base path the points' world
+// positions and velocities are the root-frame ones plus the base's, at the
+// simulation's time (0 here). Tolerance: the central differences with
 // eps = 1e-6 are exact to ~1e-12 m/s, the damper turns that into ~1e-9 N.
 TEST(Simulation, PlateWrenchIsTheSumOfPointForcesAboutThePlateOrigin) {
+  for (bool moving : {false, true}) {
   SimConfig c = leg3_contact();
+  if (moving) c.base_path = test_base_path();
+  double pb[3] = {0, 0, 0}, vb[3] = {0, 0, 0};
+  if (moving) c.base_path->eval(0.0, pb, vb, nullptr);
   Simulation s(leg3(), c);
   const Trajectory traj = Trajectory::load(kWalk, s.model());
   jk::ModelPtr m = leg3();
@@ -177,7 +190,8 @@ TEST(Simulation, PlateWrenchIsTheSumOfPointForcesAboutThePlateOrigin) {
       double R[9], p[3];
       EXPECT_EQ(jk_kinematics(m.get(), d, qq), JK_OK);
       jk_link_pose(m.get(), d, link, R, p);
-      for (int i = 0; i < 3; i++) x[i] = R[3 * i] * p_link[0] + R[3 * i + 1] * p_link[1] + R[3 * i + 2] * p_link[2] + p[i];
+      for (int i = 0; i < 3; i++)
+        x[i] = R[3 * i] * p_link[0] + R[3 * i + 1] * p_link[1] + R[3 * i + 2] * p_link[2] + p[i] + pb[i];
     };
     double F[3] = {0, 0, 0}, N[3] = {0, 0, 0};
     const double eps = 1e-6;
@@ -191,7 +205,7 @@ TEST(Simulation, PlateWrenchIsTheSumOfPointForcesAboutThePlateOrigin) {
       point(qp, pl, xp);
       point(qm, pl, xm);
       double v[3];
-      for (int i = 0; i < 3; i++) v[i] = (xp[i] - xm[i]) / (2 * eps) - c.contact.ground_velocity[i];
+      for (int i = 0; i < 3; i++) v[i] = (xp[i] - xm[i]) / (2 * eps) + vb[i] - c.contact.ground_velocity[i];
       // normal +y, ground at y = -0.90
       const double pen = -0.90 - x[1];
       if (pen <= 0) continue;
@@ -213,12 +227,65 @@ TEST(Simulation, PlateWrenchIsTheSumOfPointForcesAboutThePlateOrigin) {
     const auto &w = s.plate_wrench();
     const double tol = 1e-9 * std::max(1.0, std::fabs(F[1]));
     for (int i = 0; i < 3; i++) {
-      EXPECT_NEAR(w[i], Np[i], tol) << "moment " << i << " at t = " << t;
-      EXPECT_NEAR(w[3 + i], Fp[i], tol) << "force " << i << " at t = " << t;
+      EXPECT_NEAR(w[i], Np[i], tol) << "moment " << i << " at t = " << t << (moving ? ", moving base" : "");
+      EXPECT_NEAR(w[3 + i], Fp[i], tol) << "force " << i << " at t = " << t << (moving ? ", moving base" : "");
     }
   }
-  EXPECT_GE(checked, 4) << "the poses must load both points";
+  EXPECT_GE(checked, 4) << "the poses must load both points" << (moving ? ", moving base" : "");
   jk_data_destroy(d);
+  }
+}
+
+// With a base path the simulation works in the root frame, which translates
+// in the world, with the effective gravity g - a_b(t) (simulation.h).
+// Checked against the world-frame dynamics of the same leg on a floating root
+// (the adapter's base_joint "floating") by another algorithm: after stepping
+// to t, the simulation model's forward dynamics (jk_aba, with the gravity the
+// simulation left in it) at (q, qd, tau) give qdd; inverse dynamics (jk_rnea)
+// of the floating-root leg in the world, under g, its root at p_b(t) moving
+// with v_b and a_b, at that qdd, must give tau back at the leg's joints.
+// Tolerance 1e-9 N m: the rounding of two computations of efforts of
+// O(10 N m). Without the base's acceleration the same check misses by
+// m a_b l (asserted > 0.05 N m: the test can fail).
+TEST(Simulation, BasePathIsTheWorldDynamicsOfATranslatingRoot) {
+  SimConfig c;
+  c.gravity = {{0, -kG, 0}};
+  c.base_path = test_base_path();
+  Simulation s(leg3(), c);
+  const double q0[3] = {0.4, -0.6, 0.2}, qd0[3] = {0.5, -1.0, 2.0}, tau[3] = {5.0, -3.0, 1.0};
+  s.set_state(q0, qd0);
+  jk::UrdfOptions opts;
+  opts.base_joint = "floating";
+  jk::ModelPtr world = jk::model_from_urdf_file(kLeg3, opts);
+  ASSERT_EQ(jk_model_set_gravity(world.get(), c.gravity.data()), JK_OK);
+  ASSERT_EQ(world->nv, 9);
+  jk_data *d = jk_data_create(&s.model()), *dw = jk_data_create(world.get());
+  int checked = 0;
+  for (int k = 1; k <= 600; k++) {
+    ASSERT_EQ(s.step(tau), JK_OK);
+    if (k % 150) continue;
+    double qdd[3], pb[3], vb[3], ab[3];
+    ASSERT_EQ(jk_aba(&s.model(), d, s.q(), s.qd(), tau, nullptr, qdd), JK_OK);
+    s.base_motion(s.time(), pb, vb, ab);
+    // floating root: q = [p, quaternion (x y z w)], qd and qdd body-frame
+    // [omega; v] (identity orientation: the world's axes)
+    double qw[10] = {pb[0], pb[1], pb[2], 0, 0, 0, 1}, qdw[9] = {0, 0, 0, vb[0], vb[1], vb[2]},
+           qddw[9] = {0, 0, 0, ab[0], ab[1], ab[2]}, tauw[9];
+    for (int j = 0; j < 3; j++) {
+      qw[7 + j] = s.q()[j];
+      qdw[6 + j] = s.qd()[j];
+      qddw[6 + j] = qdd[j];
+    }
+    ASSERT_EQ(jk_rnea(world.get(), dw, qw, qdw, qddw, nullptr, tauw), JK_OK);
+    for (int j = 0; j < 3; j++) EXPECT_NEAR(tauw[6 + j], tau[j], 1e-9) << "joint " << j << " at t = " << s.time();
+    for (int e = 3; e < 6; e++) qddw[e] = 0;  // the base's acceleration left out
+    ASSERT_EQ(jk_rnea(world.get(), dw, qw, qdw, qddw, nullptr, tauw), JK_OK);
+    EXPECT_GT(std::fabs(tauw[6] - tau[0]), 0.05) << "the base's acceleration must matter at t = " << s.time();
+    checked++;
+  }
+  EXPECT_EQ(checked, 4);
+  jk_data_destroy(d);
+  jk_data_destroy(dw);
 }
 
 // Tracking without contact. With the model's own inverse dynamics as
@@ -358,6 +425,7 @@ TEST(BadConfig, SimulationNamesTheParameter) {
       {"dt", [](SimConfig &c) { c.dt = NAN; }},
       {"substeps", [](SimConfig &c) { c.substeps = 0; }},
       {"gravity", [](SimConfig &c) { c.gravity[1] = INFINITY; }},
+      {"base_trajectory", [](SimConfig &c) { c.base_path = Trajectory(1.1, {{0.0}, {0.0}}); }},
   };
   for (const Case &k : cases) {
     SimConfig c = leg3_contact();
@@ -396,6 +464,16 @@ TEST(BadConfig, TrajectoryFileAndGains) {
   expect_config_error([&] { Trajectory::load(zero, *m); }, "trajectory " + zero + ": period must be");
   const std::string header = file("header.csv", rows);
   expect_config_error([&] { Trajectory::load(header, *m); }, "trajectory " + header + ":1: expected the header");
+  // a base path: rows x, y, z under "axis", a missing one 0
+  const std::string path = file("path.csv", "axis,period,c0,c1,s1\ny,1.1,0.1,0.2,0.3\n");
+  double p[3];
+  Trajectory::load_path(path).eval(0.0, p, nullptr, nullptr);
+  EXPECT_EQ(p[0], 0.0);
+  EXPECT_NEAR(p[1], 0.3, 1e-15);
+  EXPECT_EQ(p[2], 0.0);
+  const std::string axis = file("axis.csv", "axis,period,c0\nw,1.1,0\n");
+  expect_config_error([&] { Trajectory::load_path(axis); }, "base_trajectory " + axis + ":2: unknown axis 'w'");
+  expect_config_error([&] { Trajectory::load_path(no_ankle); }, "base_trajectory " + no_ankle + ":2: expected the header axis");
 
   const Trajectory traj = Trajectory::load(kWalk, *m);
   expect_config_error([&] { TrackingController c(*m, traj, {1, 2}, {1, 2, 3}); }, "kp");

@@ -56,6 +56,8 @@ Simulation::Simulation(ModelPtr model, const SimConfig &cfg) : model_(std::move(
   if (!finite3(cfg_.gravity)) throw ConfigError("gravity: not finite " + str(cfg_.gravity));
   if (jk_model_set_gravity(model_.get(), cfg_.gravity.data()) != JK_OK)
     throw ConfigError("gravity: rejected by the model " + str(cfg_.gravity));
+  if (cfg_.base_path && cfg_.base_path->size() != 3)
+    throw ConfigError("base_trajectory: needs the 3 rows x, y, z (got " + std::to_string(cfg_.base_path->size()) + ")");
   const ContactConfig &c = cfg_.contact;
   if (!c.link.empty()) {
     try {
@@ -110,7 +112,8 @@ Simulation::Simulation(ModelPtr model, const SimConfig &cfg) : model_(std::move(
   q_mid_.resize(model_->nq);
   jk_model_neutral(model_.get(), q_.data());
   jk_mimic_q(model_.get(), q_.data());  // followers at their offsets
-  contact(q_.data(), qd_.data(), nullptr, plate_.data());
+  frame_at(0.0);
+  contact(0.0, q_.data(), qd_.data(), nullptr, plate_.data());
 }
 
 Simulation::~Simulation() { jk_data_destroy(data_); }
@@ -126,10 +129,27 @@ void Simulation::set_state(const double *q, const double *qd) {
   // the followers' entries follow their masters
   jk_mimic_q(model_.get(), q_.data());
   jk_mimic_v(model_.get(), qd_.data());
-  contact(q_.data(), qd_.data(), nullptr, plate_.data());
+  contact(time(), q_.data(), qd_.data(), nullptr, plate_.data());
 }
 
-void Simulation::contact(const double *q, const double *qd, double *fext, double *plate) const {
+void Simulation::base_motion(double t, double *p, double *v, double *a) const {
+  if (cfg_.base_path) {
+    cfg_.base_path->eval(t, p, v, a);
+    return;
+  }
+  for (double *x : {p, v, a})
+    if (x) std::fill(x, x + 3, 0.0);
+}
+
+void Simulation::frame_at(double t) {
+  if (!cfg_.base_path) return;  // the constructor's gravity stays
+  double a[3], g[3];
+  cfg_.base_path->eval(t, nullptr, nullptr, a);
+  for (int i = 0; i < 3; i++) g[i] = cfg_.gravity[i] - a[i];
+  jk_model_set_gravity(model_.get(), g);  // finite: checked series, finite t
+}
+
+void Simulation::contact(double t, const double *q, const double *qd, double *fext, double *plate) const {
   if (plate) std::fill(plate, plate + 6, 0.0);
   if (fext) std::fill(fext, fext + 6 * model_->nbody, 0.0);
   if (contact_link_ < 0) return;
@@ -138,16 +158,18 @@ void Simulation::contact(const double *q, const double *qd, double *fext, double
   const ContactConfig &c = cfg_.contact;
   const int body = model_->link_body[contact_link_];
   const double *R = data_->xrot + 9 * body, *p = data_->xpos + 3 * body, *v = data_->v + 6 * body;
+  double pb[3], vb[3];  // the root in the world (header)
+  base_motion(t, pb, vb, nullptr);
   Vec3 F_sum{{0, 0, 0}}, N_sum{{0, 0, 0}};
   for (const Vec3 &b : body_points_) {
     // velocity of the point in body coords, then both into the world
     const Vec3 w{{v[0], v[1], v[2]}}, vo{{v[3], v[4], v[5]}};
     const Vec3 wb = cross(w, b);
-    const Vec3 vb{{vo[0] + wb[0], vo[1] + wb[1], vo[2] + wb[2]}};
-    Vec3 x, vel;
+    const Vec3 vpt{{vo[0] + wb[0], vo[1] + wb[1], vo[2] + wb[2]}};
+    Vec3 x, vel;  // in the world
     for (int i = 0; i < 3; i++) {
-      x[i] = R[3 * i] * b[0] + R[3 * i + 1] * b[1] + R[3 * i + 2] * b[2] + p[i];
-      vel[i] = R[3 * i] * vb[0] + R[3 * i + 1] * vb[1] + R[3 * i + 2] * vb[2] - c.ground_velocity[i];
+      x[i] = R[3 * i] * b[0] + R[3 * i + 1] * b[1] + R[3 * i + 2] * b[2] + p[i] + pb[i];
+      vel[i] = R[3 * i] * vpt[0] + R[3 * i + 1] * vpt[1] + R[3 * i + 2] * vpt[2] + vb[i] - c.ground_velocity[i];
     }
     const Vec3 gx{{c.ground_point[0] - x[0], c.ground_point[1] - x[1], c.ground_point[2] - x[2]}};
     const double d = dot(gx, normal_);
@@ -160,7 +182,8 @@ void Simulation::contact(const double *q, const double *qd, double *fext, double
     const Vec3 F{{fn * normal_[0] + s * vt[0], fn * normal_[1] + s * vt[1], fn * normal_[2] + s * vt[2]}};
     if (fext) {
       double fb[6];
-      jk_wrench_world(model_.get(), data_, body, F.data(), x.data(), nullptr, fb);
+      const double xr[3] = {x[0] - pb[0], x[1] - pb[1], x[2] - pb[2]};  // in the root frame
+      jk_wrench_world(model_.get(), data_, body, F.data(), xr, nullptr, fb);
       for (int i = 0; i < 6; i++) fext[6 * body + i] += fb[i];
     }
     const Vec3 r{{x[0] - c.ground_point[0], x[1] - c.ground_point[1], x[2] - c.ground_point[2]}};
@@ -182,18 +205,24 @@ int Simulation::step(const double *tau) {
   const double h = cfg_.dt / cfg_.substeps;
   std::copy(q_.begin(), q_.end(), q_tmp_.begin());
   std::copy(qd_.begin(), qd_.end(), qd_tmp_.begin());
+  const double t = time();
   for (int s = 0; s < cfg_.substeps; s++) {
+    const double t_mid = t + (s + 0.5) * h;
+    frame_at(t_mid);  // the moving base's fictitious force, held like the contact
     if (contact_link_ >= 0) {
       // the contact held over the sub-step is evaluated at the sub-step's
       // start velocity and its predicted midpoint position q + qd h/2
       // (header)
       jk_integrate_q(model_.get(), q_tmp_.data(), qd_tmp_.data(), 0.5 * h, q_mid_.data());
       jk_mimic_q(model_.get(), q_mid_.data());  // mimic couplings exact, as below
-      contact(q_mid_.data(), qd_tmp_.data(), fext_.data(), nullptr);
+      contact(t_mid, q_mid_.data(), qd_tmp_.data(), fext_.data(), nullptr);
     }
     const int rc = jk_rk4(model_.get(), data_, q_tmp_.data(), qd_tmp_.data(), tau,
                           contact_link_ >= 0 ? fext_.data() : nullptr, h, q_tmp_.data(), qd_tmp_.data());
-    if (rc != JK_OK) return rc;
+    if (rc != JK_OK) {
+      frame_at(t);
+      return rc;
+    }
     // Mimic couplings. Each RK4 stage's velocity and acceleration satisfy
     // them (the state does, and jk_aba's constrained qdd = G (...) does), and
     // RK4 combines the stages linearly, so q_out and qd_out satisfy them too
@@ -208,12 +237,14 @@ int Simulation::step(const double *tau) {
   for (double x : qd_tmp_)
     if (!std::isfinite(x)) {
       std::snprintf(data_->error, sizeof data_->error, "the state became non-finite (unstable step)");
+      frame_at(t);
       return JK_E_NONFINITE;
     }
   q_.swap(q_tmp_);
   qd_.swap(qd_tmp_);
   steps_++;
-  contact(q_.data(), qd_.data(), nullptr, plate_.data());
+  frame_at(time());
+  contact(time(), q_.data(), qd_.data(), nullptr, plate_.data());
   return JK_OK;
 }
 
@@ -224,37 +255,42 @@ Trajectory::Trajectory(double period, std::vector<std::vector<double>> coef)
   check_series(period_, coef_, "trajectory: ");
 }
 
-Trajectory Trajectory::load(const std::string &path, const jk_model &m) {
+namespace {
+
+// The series file's rows "NAME,period,c0,c1,s1,..." under the header
+// "FIRST,period,c0,...": slot(NAME) gives the row's index in coef (throwing
+// std::exception with the reason for an unknown name), seen[index] which rows
+// came. Returns the common period; "what PATH:LINE: " starts each error.
+template <class Slot>
+double read_series(const std::string &path, const std::string &what, const std::string &first, Slot slot,
+                   std::vector<std::vector<double>> &coef, std::vector<bool> &seen) {
   std::ifstream in(path);
-  if (!in) throw ConfigError("trajectory " + path + ": cannot open");
-  if (m.nq != m.nv) throw ConfigError("trajectory " + path + ": the model has multi-dof joints (nq != nv)");
-  std::vector<std::vector<double>> coef(m.nv);
-  std::vector<bool> seen(m.nv, false);
+  if (!in) throw ConfigError(what + " " + path + ": cannot open");
   double period = 0;
   std::string line;
   int lineno = 0;
   bool header = false;
   while (std::getline(in, line)) {
     lineno++;
-    const std::string where = "trajectory " + path + ":" + std::to_string(lineno) + ": ";
+    const std::string where = what + " " + path + ":" + std::to_string(lineno) + ": ";
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> cells;
     std::stringstream ss(line);
     for (std::string cell; std::getline(ss, cell, ',');) cells.push_back(cell);
     if (!header) {
-      if (cells.size() < 3 || cells[0] != "joint" || cells[1] != "period" || cells[2] != "c0")
-        throw ConfigError(where + "expected the header joint,period,c0,...");
+      if (cells.size() < 3 || cells[0] != first || cells[1] != "period" || cells[2] != "c0")
+        throw ConfigError(where + "expected the header " + first + ",period,c0,...");
       header = true;
       continue;
     }
-    int dof;
+    size_t row_slot;
     try {
-      dof = joint_dof(m, cells[0]);
-    } catch (const UrdfError &e) {
+      row_slot = slot(cells[0]);
+    } catch (const std::exception &e) {
       throw ConfigError(where + e.what());
     }
-    if (seen[dof]) throw ConfigError(where + "second row for joint " + cells[0]);
-    seen[dof] = true;
+    if (seen[row_slot]) throw ConfigError(where + "second row for " + first + " " + cells[0]);
+    seen[row_slot] = true;
     std::vector<double> row;
     for (size_t i = 1; i < cells.size(); i++) {
       size_t used = 0;
@@ -272,9 +308,21 @@ Trajectory Trajectory::load(const std::string &path, const jk_model &m) {
       throw ConfigError(where + "expected period, c0 and pairs c_k,s_k");
     if (period != 0 && row[0] != period) throw ConfigError(where + "period differs from the rows above");
     period = row[0];
-    coef[dof].assign(row.begin() + 1, row.end());
+    coef[row_slot].assign(row.begin() + 1, row.end());
   }
-  if (!header) throw ConfigError("trajectory " + path + ": no header line");
+  if (!header) throw ConfigError(what + " " + path + ": no header line");
+  return period;
+}
+
+}  // namespace
+
+Trajectory Trajectory::load(const std::string &path, const jk_model &m) {
+  if (m.nq != m.nv) throw ConfigError("trajectory " + path + ": the model has multi-dof joints (nq != nv)");
+  std::vector<std::vector<double>> coef(m.nv);
+  std::vector<bool> seen(m.nv, false);
+  const double period = read_series(
+      path, "trajectory", "joint", [&m](const std::string &name) { return static_cast<size_t>(joint_dof(m, name)); },
+      coef, seen);
   for (int k = 0; k < m.nv; k++) {
     if (seen[k]) continue;
     // a mimic follower's reference follows its master's (TrackingController)
@@ -285,6 +333,22 @@ Trajectory Trajectory::load(const std::string &path, const jk_model &m) {
     throw ConfigError("trajectory " + path + ": no row for joint " + m.body_jntname[m.dof_body[k]]);
   }
   check_series(period, coef, "trajectory " + path + ": ");
+  return Trajectory(period, std::move(coef));
+}
+
+Trajectory Trajectory::load_path(const std::string &path) {
+  std::vector<std::vector<double>> coef(3);
+  std::vector<bool> seen(3, false);
+  const double period = read_series(
+      path, "base_trajectory", "axis",
+      [](const std::string &name) -> size_t {
+        if (name == "x" || name == "y" || name == "z") return static_cast<size_t>(name[0] - 'x');
+        throw std::invalid_argument("unknown axis '" + name + "' (x, y or z)");
+      },
+      coef, seen);
+  for (int k = 0; k < 3; k++)
+    if (!seen[k]) coef[k] = {0.0};
+  check_series(period, coef, "base_trajectory " + path + ": ");
   return Trajectory(period, std::move(coef));
 }
 

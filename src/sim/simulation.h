@@ -2,9 +2,23 @@
 // the state, the ground contact, the bundled trajectory and the tracking
 // controller that jk_simulator (simulator_node.cpp) runs at a fixed rate.
 //
-// Frames and units: SI; the world frame is body 0 of the model (the URDF root
-// link frame for a fixed base). Joint vectors are in the model's velocity
-// coordinate order (jk_model_dof_name).
+// Frames and units: SI. Joint vectors are in the model's velocity coordinate
+// order (jk_model_dof_name). Without a base path the world frame is body 0 of
+// the model (the URDF root link frame for a fixed base). With one
+// (SimConfig::base_path, a walking pelvis) the root link translates in the
+// world: its origin is at p_b(t), its axes stay parallel to the world's.
+// Gravity, the ground and the force plate are then given in the world.
+//
+// Moving base. The state is integrated in the root frame, which translates
+// without turning, so the only fictitious force is -m a_b(t) on every body: a
+// uniform field, which adds to gravity. The model's gravity is therefore set
+// to the effective g - a_b(t): at each sub-step's midpoint while stepping
+// (held over the sub-step like the contact), and at time() between steps, so
+// that whoever computes dynamics on the same model at the current time (the
+// tracking controller's feed-forward) works in the moving frame as well.
+// Contact uses world positions and velocities: the root's p_b and v_b added
+// to the points' root-frame ones. A turning base (pelvis tilt) would add
+// velocity-dependent terms and is not simulated.
 //
 // Time stepping. One step of dt holds the joint efforts tau constant over
 // [t, t + dt) (a zero-order hold, what a digital controller applies). The
@@ -75,6 +89,7 @@
 #define JK_SIM_SIMULATION_H
 
 #include <array>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -111,17 +126,50 @@ struct ContactConfig {
   double slip_velocity = 0.1;  // v_s, m/s, > 0
 };
 
+// The bundled periodic trajectory: per joint a truncated Fourier series
+//   q(t) = c0 + sum_k c_k cos(2 pi k t / T) + s_k sin(2 pi k t / T)  (rad or m)
+// (file format: data/leg3_walk_fourier.csv, scripts/make_sim_trajectory.py).
+class Trajectory {
+ public:
+  // Reads the CSV and maps its rows to the model's velocity coordinates: every
+  // independent coordinate must have a row (1-dof joints only, so nq = nv).
+  // A mimic follower's row is optional (read and checked like the others, but
+  // TrackingController ignores it: its reference follows the master's); a
+  // missing one is the constant 0. Throws
+  // ConfigError("trajectory FILE:LINE: ...").
+  static Trajectory load(const std::string &path, const jk_model &m);
+  // A base path (SimConfig::base_path) in the same format, rows named x, y
+  // and z (m, world axes; the header's first word is "axis"); a missing row
+  // is the constant 0. Throws ConfigError("base_trajectory FILE:LINE: ...").
+  static Trajectory load_path(const std::string &path);
+  // Direct construction: coef[dof] = {c0, c1, s1, c2, s2, ...}, period T (s).
+  Trajectory(double period, std::vector<std::vector<double>> coef);
+
+  double period() const { return period_; }
+  int size() const { return static_cast<int>(coef_.size()); }
+  // Position, velocity and acceleration at t (s); any array may be NULL.
+  void eval(double t, double *q, double *qd, double *qdd) const;
+
+ private:
+  double period_;
+  std::vector<std::vector<double>> coef_;
+};
+
 struct SimConfig {
   double dt = 1e-3;  // step, s, > 0
   int substeps = 10; // RK4 sub-steps per step, >= 1 (see the header)
   Vec3 gravity{{0.0, 0.0, -9.81}};  // world frame, m/s^2
   ContactConfig contact;
+  // The root link's origin in the world over time, rows x, y, z (m; the
+  // header's moving base); none: the root is the world.
+  std::optional<Trajectory> base_path;
 };
 
 // A model, its state (q, qd) at time t = steps * dt, and the contact.
 class Simulation {
  public:
-  // Takes the model (any jk_model; its gravity is overwritten by cfg's).
+  // Takes the model (any jk_model; its gravity is overwritten by cfg's, less
+  // the base path's acceleration: header).
   // The state starts at the neutral configuration at rest (followers of
   // mimic joints at their offsets: the coupling of the masters' zeros).
   // Throws ConfigError.
@@ -159,11 +207,16 @@ class Simulation {
   const std::array<double, 9> &plate_rotation() const { return plate_R_; }
   const Vec3 &plate_origin() const { return cfg_.contact.ground_point; }
   bool has_contact() const { return contact_link_ >= 0; }
+  // The root link's origin in the world at t (s), and its velocity and
+  // acceleration (m, m/s, m/s^2; any may be NULL); zero without a base path.
+  void base_motion(double t, double *p, double *v, double *a) const;
 
  private:
-  // Contact forces at (q, qd) into fext (nbody x 6, body coords) and the
-  // plate wrench (6); either may be NULL. Uses data_ (world poses).
-  void contact(const double *q, const double *qd, double *fext, double *plate) const;
+  // Contact forces at time t and state (q, qd) into fext (nbody x 6, body
+  // coords) and the plate wrench (6); either may be NULL. Uses data_ (poses).
+  void contact(double t, const double *q, const double *qd, double *fext, double *plate) const;
+  // The model's gravity: the effective g - a_b(t) of the header
+  void frame_at(double t);
 
   ModelPtr model_;
   SimConfig cfg_;
@@ -178,36 +231,13 @@ class Simulation {
   long steps_ = 0;
 };
 
-// The bundled periodic trajectory: per joint a truncated Fourier series
-//   q(t) = c0 + sum_k c_k cos(2 pi k t / T) + s_k sin(2 pi k t / T)  (rad or m)
-// (file format: data/leg3_walk_fourier.csv, scripts/make_sim_trajectory.py).
-class Trajectory {
- public:
-  // Reads the CSV and maps its rows to the model's velocity coordinates: every
-  // independent coordinate must have a row (1-dof joints only, so nq = nv).
-  // A mimic follower's row is optional (read and checked like the others, but
-  // TrackingController ignores it: its reference follows the master's); a
-  // missing one is the constant 0. Throws
-  // ConfigError("trajectory FILE:LINE: ...").
-  static Trajectory load(const std::string &path, const jk_model &m);
-  // Direct construction: coef[dof] = {c0, c1, s1, c2, s2, ...}, period T (s).
-  Trajectory(double period, std::vector<std::vector<double>> coef);
-
-  double period() const { return period_; }
-  int size() const { return static_cast<int>(coef_.size()); }
-  // Position, velocity and acceleration at t (s); any array may be NULL.
-  void eval(double t, double *q, double *qd, double *qdd) const;
-
- private:
-  double period_;
-  std::vector<std::vector<double>> coef_;
-};
-
 // Joint-space tracking: inverse-dynamics feed-forward at the desired state
 // plus PD feedback,
 //   tau = RNEA(q_d, qd_d, qdd_d) + kp (q_d - q) + kd (qd_d - qd),
 // without the contact wrench (the controller does not know the ground, so the
-// PD terms and the ground share the load in stance).
+// PD terms and the ground share the load in stance). RNEA runs under the
+// model's gravity as it is at the call: on a Simulation's model with a base
+// path, the effective gravity of the moving frame at the simulation's time.
 // With mimic joints: the desired state is the trajectory's, with the
 // followers' entries replaced by the couplings of their masters' references
 // (jk_mimic_q, jk_mimic_v; a follower's own row is ignored); the

@@ -13,6 +13,11 @@
 //   true_human_efforts (the same, effort: the device's and the human's
 //   parts; they sum to true_efforts),
 // and once the static transform root link -> force_plate_frame on /tf_static.
+// With a base_trajectory (a walking pelvis: the root link translates in
+// world_frame along the file's Fourier series, simulation.h) it also
+// publishes world_frame -> root link on /tf at every step's stamp, and the
+// plate's static transform is world_frame -> force_plate_frame (the ground
+// and the plate stay in the world).
 //
 // Efforts come from the built-in tracking controller (controller:
 // trajectory) or from effort_command (controller: topic; sensor_msgs/
@@ -61,6 +66,7 @@
 #include <sensor_msgs/JointState.h>
 #include <tf2/LinearMath/Matrix3x3.h>
 #include <tf2/LinearMath/Quaternion.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 
 #include "joint_kinetics/wrench_msg.h"
@@ -177,9 +183,15 @@ class SimulatorNode {
       c.friction = param_double(pnh_, "friction", c.friction);
       c.slip_velocity = param_double(pnh_, "slip_velocity", c.slip_velocity);
     }
+    std::string base_file;
+    pnh_.param("base_trajectory", base_file, std::string());
+    if (!base_file.empty()) cfg.base_path = jk::sim::Trajectory::load_path(base_file);
+    pnh_.param("world_frame", world_frame_, std::string("world"));
+    if (cfg.base_path && (world_frame_.empty() || world_frame_ == root_))
+      throw ConfigError(pnh_.resolveName("world_frame") + ": must be a new frame name, not empty or the root (a base_trajectory is set)");
     pnh_.param("force_plate_frame", plate_frame_, std::string("force_plate"));
-    if (plate_frame_.empty() || plate_frame_ == root_)
-      throw ConfigError(pnh_.resolveName("force_plate_frame") + ": must be a new frame name, not empty or the root");
+    if (plate_frame_.empty() || plate_frame_ == root_ || (cfg.base_path && plate_frame_ == world_frame_))
+      throw ConfigError(pnh_.resolveName("force_plate_frame") + ": must be a new frame name, not empty, the root or the world_frame");
     duration_ = param_double(pnh_, "duration", 0.0);
     if (!std::isfinite(duration_) || duration_ < 0) throw ConfigError(pnh_.resolveName("duration") + ": must be >= 0 s");
     start_delay_ = param_double(pnh_, "start_delay", 0.0);
@@ -246,6 +258,13 @@ class SimulatorNode {
     }
     for (sensor_msgs::JointState *msg : {&truth_msg_, &device_msg_, &human_msg_}) msg->effort.resize(names_.size());
     wrench_msg_.header.frame_id = plate_frame_;
+    if (cfg.base_path) {
+      base_msg_.transforms.resize(1);
+      base_msg_.transforms[0].header.frame_id = world_frame_;
+      base_msg_.transforms[0].child_frame_id = root_;
+      base_msg_.transforms[0].transform.rotation.w = 1.0;  // the root does not turn
+      base_pub_ = nh_.advertise<tf2_msgs::TFMessage>("/tf", kQueue);
+    }
 
     states_pub_ = nh_.advertise<sensor_msgs::JointState>("joint_states", kQueue);
     truth_pub_ = nh_.advertise<sensor_msgs::JointState>("true_efforts", kQueue);
@@ -259,9 +278,10 @@ class SimulatorNode {
     }
     total_steps_ = duration_ > 0 ? std::lround(duration_ * rate_) : 0;
     ROS_INFO("jk_simulator: %d joints (%d following another by <mimic>), %g Hz x %d sub-steps, controller %s, "
-             "contact %s%s, exoskeleton at %zu joints, duration %g s",
+             "contact %s%s, exoskeleton at %zu joints, base %s%s, duration %g s",
              sim_->model().nv, sim_->model().nmimic, rate_, cfg.substeps, controller.c_str(),
-             c.link.empty() ? "off" : "on link ", c.link.c_str(), device_joints.size(), duration_);
+             c.link.empty() ? "off" : "on link ", c.link.c_str(), device_joints.size(),
+             cfg.base_path ? "moving in " : "fixed", cfg.base_path ? world_frame_.c_str() : "", duration_);
     timer_ = nh_.createSteadyTimer(ros::WallDuration(1.0 / rate_), &SimulatorNode::tick, this, false, false);
     start_timer_ = nh_.createSteadyTimer(ros::WallDuration(std::max(start_delay_, 1e-3)), &SimulatorNode::begin,
                                          this, true);
@@ -271,7 +291,7 @@ class SimulatorNode {
   void broadcast_plate() {
     geometry_msgs::TransformStamped T;
     T.header.stamp = ros::Time::now();
-    T.header.frame_id = root_;
+    T.header.frame_id = sim_->config().base_path ? world_frame_ : root_;
     T.child_frame_id = plate_frame_;
     const Vec3 &o = sim_->plate_origin();
     T.transform.translation.x = o[0];
@@ -365,6 +385,16 @@ class SimulatorNode {
       human_msg_.effort[j] = tau_[j];
       device_msg_.effort[j] = exo_ ? exo_->last_effort()[j] : 0.0;  // what apply() added
     }
+    if (sim_->config().base_path) {
+      geometry_msgs::TransformStamped &T = base_msg_.transforms[0];
+      double p[3];
+      sim_->base_motion(sim_->time(), p, nullptr, nullptr);
+      T.header.stamp = stamp;
+      T.transform.translation.x = p[0];
+      T.transform.translation.y = p[1];
+      T.transform.translation.z = p[2];
+      base_pub_.publish(base_msg_);
+    }
     states_pub_.publish(states_msg_);
     truth_pub_.publish(truth_msg_);
     if (exo_) {
@@ -414,7 +444,7 @@ class SimulatorNode {
   ros::NodeHandle nh_, pnh_;
   std::vector<std::string> names_, independent_;  // every joint; those not following another
   std::vector<char> follower_;                     // per velocity coordinate: a mimic follower
-  std::string root_, plate_frame_;
+  std::string root_, plate_frame_, world_frame_;
   double rate_ = 1000.0, duration_ = 0.0, start_delay_ = 0.0, command_timeout_ = 0.05;
   std::unique_ptr<jk::sim::Simulation> sim_;
   std::unique_ptr<jk::sim::TrackingController> ctrl_;
@@ -428,7 +458,8 @@ class SimulatorNode {
   long k_ = 0, total_steps_ = 0;
   sensor_msgs::JointState states_msg_, truth_msg_, device_msg_, human_msg_;
   geometry_msgs::WrenchStamped wrench_msg_;
-  ros::Publisher states_pub_, truth_pub_, wrench_pub_, device_pub_, human_pub_;
+  tf2_msgs::TFMessage base_msg_;  // world_frame -> root, with a base_trajectory
+  ros::Publisher states_pub_, truth_pub_, wrench_pub_, device_pub_, human_pub_, base_pub_;
   ros::Subscriber command_sub_, device_sub_;
   tf2_ros::StaticTransformBroadcaster tf_static_;
   ros::SteadyTimer timer_, start_timer_, exit_timer_;
