@@ -94,11 +94,12 @@ jk_rostest(device)
 # the live round trip with jk_simulator (src/sim/sim.cmake builds it)
 jk_rostest_program(test_round_trip)
 target_include_directories(test_round_trip SYSTEM PRIVATE ${tf2_ros_INCLUDE_DIRS})
-target_link_libraries(test_round_trip ${tf2_ros_LIBRARIES})
+target_link_libraries(test_round_trip jk_sim ${tf2_ros_LIBRARIES})
 add_dependencies(test_round_trip jk_simulator joint_kinetics_node)
 jk_rostest(round_trip)
 jk_rostest(round_trip_exo)  # the same with an exoskeleton: biological vs the human's true efforts
 jk_rostest(round_trip_bag)  # the same through data/leg3_sim.bag and launch/playback.launch
+jk_rostest(round_trip_moving_hip)  # the same with the hip moving as a walking pelvis
 
 # faults a live system meets (publishers and the master restarting): a
 # script with its own private master, slower than a rostest case; one JUnit

@@ -64,6 +64,24 @@
 // /jk_simulator, the live node; for the bag, config/sim_leg3.yaml loaded with
 // the bag's duration).
 //
+// With a moving hip (rostest_round_trip_moving_hip.test: the simulator's
+// base_trajectory set, the node's world_frame the simulator's): the hip
+// translates in the world along the path's p_b(t), and the simulation runs
+// in the hip frame with gravity g - a_b(t) (simulation.h). The same
+// comparison, with three changes. The plate is fixed in the world, so its
+// origin in the hip frame is p_plate - p_b(t_k) at each step (its axes stay).
+// Term 2's non-inertial forces are taken under g - a_b(t_k), since the
+// base's acceleration acts on the leg like gravity. And a fourth term: the
+// node has no base velocity, it differentiates the hip's sampled position
+// twice with the same parabola slope, a_hat_k from p_{k-4} .. p_k, so its
+// efforts carry G(q_k; a_b(t_k) - a_hat_k) (the efforts of that "gravity";
+// linear): bounded by sum_c |G(q_k; e_c)| |a_hat_k - a_b(t_k)|_c, computed
+// from the path's exact positions and acceleration. The base's velocity
+// changes no joint effort (a uniform translation). The stamps must start at
+// the simulator's step 0 (the hip's first tf position is p_b(0), checked),
+// since the path is a function of the simulated time; the node's first 4
+// outputs, whose differentiator starts from rest, are not compared.
+//
 // With an exoskeleton (rostest_round_trip_exo.test, ~exo true): the
 // simulator adds the device's efforts to the human's and publishes the parts,
 // and the node subtracts the device's (true_device_efforts, same stamps).
@@ -87,6 +105,7 @@
 #include <sstream>
 
 #include "rostest_util.h"
+#include "simulation.h"
 
 namespace {
 
@@ -134,14 +153,25 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   ASSERT_TRUE(ros::param::get(sim + "/contact_link", link));
   const int body = m->link_body[jk::link_index(*m, link)];
 
-  // the plate frame, as the simulator broadcasts it
+  // a moving hip (header): the path, and the frame it moves in
+  std::string base_file, world_frame;
+  ros::param::param<std::string>(sim + "/base_trajectory", base_file, "");
+  std::unique_ptr<jk::sim::Trajectory> base;
+  if (!base_file.empty()) {
+    base.reset(new jk::sim::Trajectory(jk::sim::Trajectory::load_path(base_file)));
+    ASSERT_TRUE(ros::param::get(sim + "/world_frame", world_frame));
+  }
+  const std::string root = m->link_name[m->body_link[0]];
+
+  // the plate frame, as the simulator broadcasts it (from the hip, or from
+  // the world with a moving hip)
   geometry_msgs::TransformStamped T;
   try {
-    T = tf.lookupTransform(m->link_name[m->body_link[0]], "force_plate", ros::Time(0), ros::Duration(20.0));
+    T = tf.lookupTransform(base ? world_frame : root, "force_plate", ros::Time(0), ros::Duration(20.0));
   } catch (const tf2::TransformException &e) {
     FAIL() << "no static transform to force_plate: " << e.what();
   }
-  double R[9], p[3] = {T.transform.translation.x, T.transform.translation.y, T.transform.translation.z};
+  double R[9], p_plate[3] = {T.transform.translation.x, T.transform.translation.y, T.transform.translation.z};
   {
     const auto &r = T.transform.rotation;
     const tf2::Matrix3x3 M(tf2::Quaternion(r.x, r.y, r.z, r.w));
@@ -153,6 +183,33 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   ASSERT_TRUE(truth.wait_more_than(0, 30.0)) << "no true_efforts";
   const ros::Time first = truth.messages().front().header.stamp;
   auto index = [&](const ros::Time &t) { return std::lround((t - first).toSec() * rate); };
+  // the hip's path at step k (zero without a moving hip); its position
+  // sampled as the node sees it, for the differentiator's estimate
+  auto base_at = [&](long k, double pb[3], double ab[3]) {
+    if (base) {
+      base->eval(static_cast<double>(k) * h, pb, nullptr, ab);
+      return;
+    }
+    for (int i = 0; i < 3; i++) pb[i] = ab[i] = 0.0;
+  };
+  if (base) {
+    double pb[3], ab[3];
+    base_at(0, pb, ab);
+    try {
+      const auto hip = tf.lookupTransform(world_frame, root, first, ros::Duration(5.0)).transform.translation;
+      EXPECT_NEAR(hip.x, pb[0], 1e-12);
+      EXPECT_NEAR(hip.y, pb[1], 1e-12);
+      EXPECT_NEAR(hip.z, pb[2], 1e-12);
+    } catch (const tf2::TransformException &e) {
+      FAIL() << "no " << world_frame << " -> " << root << " at the first stamp: " << e.what();
+    }
+  }
+  // the plate origin in the hip frame at step k
+  auto plate_origin = [&](long k, double p[3]) {
+    double pb[3], ab[3];
+    base_at(k, pb, ab);
+    for (int i = 0; i < 3; i++) p[i] = p_plate[i] - pb[i];
+  };
   // the start delay has the simulator begin after we subscribed, so its step
   // k is our index k; should we have missed the start anyway, the end is
   // when the stream has stopped for 2 s
@@ -199,8 +256,12 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   auto nonin = [&](long k, double out[]) {
     const auto &s = tr.at(k);
     std::vector<double> fext(6 * m->nbody, 0.0), zero(n, 0.0);
-    double w[6], fw[3], nw[3];
+    double w[6], fw[3], nw[3], p[3], pb[3], ab[3], ge[3];
     wrench6(k, w);
+    plate_origin(k, p);
+    base_at(k, pb, ab);
+    for (int i = 0; i < 3; i++) ge[i] = g[i] - ab[i];  // the moving frame's gravity
+    EXPECT_EQ(jk_model_set_gravity(model.get(), ge), JK_OK);
     EXPECT_EQ(jk_kinematics(m, d, s.position.data()), JK_OK);
     for (int i = 0; i < 3; i++) {
       fw[i] = R[3 * i] * w[3] + R[3 * i + 1] * w[4] + R[3 * i + 2] * w[5];
@@ -208,11 +269,14 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
     }
     EXPECT_EQ(jk_wrench_world(m, d, body, fw, p, nw, fext.data() + 6 * body), JK_OK);
     EXPECT_EQ(jk_rnea(m, d, s.position.data(), s.velocity.data(), zero.data(), fext.data(), out), JK_OK);
+    EXPECT_EQ(jk_model_set_gravity(model.get(), g.data()), JK_OK);
   };
   // A_ic: joint efforts of a unit plate-wrench component c at q (gravity
   // and motion cancel in the difference)
-  auto unit_map = [&](const std::vector<double> &q, std::vector<double> &A) {
+  auto unit_map = [&](long k, const std::vector<double> &q, std::vector<double> &A) {
     std::vector<double> zero(n, 0.0), base(n), with(n);
+    double p[3];
+    plate_origin(k, p);
     EXPECT_EQ(jk_kinematics(m, d, q.data()), JK_OK);
     EXPECT_EQ(jk_rnea(m, d, q.data(), zero.data(), zero.data(), nullptr, base.data()), JK_OK);
     for (int c = 0; c < 6; c++) {
@@ -227,6 +291,26 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
       for (int i = 0; i < n; i++) A[i * 6 + c] = with[i] - base[i];
     }
   };
+  // term 4 (header): the efforts of the node's error in the hip's
+  // acceleration, bounded component by component
+  auto base_term = [&](long k, const std::vector<double> &q, std::vector<double> &bound) {
+    if (!base) return;
+    double pj[5][3], ab[3], pb[3], vhat[3][3], ahat[3];
+    for (int j = 0; j < 5; j++) base_at(k - j, pj[j], ab);  // p_k .. p_{k-4}
+    for (int j = 0; j < 3; j++)
+      for (int c = 0; c < 3; c++) vhat[j][c] = (1.5 * pj[j][c] - 2 * pj[j + 1][c] + 0.5 * pj[j + 2][c]) / h;
+    for (int c = 0; c < 3; c++) ahat[c] = (1.5 * vhat[0][c] - 2 * vhat[1][c] + 0.5 * vhat[2][c]) / h;
+    base_at(k, pb, ab);
+    std::vector<double> zero(n, 0.0), gc(n);
+    for (int c = 0; c < 3; c++) {
+      double e[3] = {0, 0, 0};
+      e[c] = 1.0;
+      EXPECT_EQ(jk_model_set_gravity(model.get(), e), JK_OK);
+      EXPECT_EQ(jk_rnea(m, d, q.data(), zero.data(), zero.data(), nullptr, gc.data()), JK_OK);
+      for (int i = 0; i < n; i++) bound[i] += std::fabs(gc[i]) * std::fabs(ahat[c] - ab[c]);
+    }
+    EXPECT_EQ(jk_model_set_gravity(model.get(), g.data()), JK_OK);
+  };
   // contact events from the truth and the stated contact law, per point:
   // loaded = penetrating and k d + c d' > 0 (the velocity of the point by
   // central differences of its position along the joint velocities)
@@ -239,8 +323,9 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
   }
   const double k_c = param_double(sim + "/stiffness"), c_c = param_double(sim + "/damping");
   const int contact_link = jk::link_index(*m, link);
-  auto point_height = [&](const std::vector<double> &q, const std::vector<double> &pt) {
-    double Rl[9], pl[3];
+  auto point_height = [&](long k, const std::vector<double> &q, const std::vector<double> &pt) {
+    double Rl[9], pl[3], p[3];
+    plate_origin(k, p);
     EXPECT_EQ(jk_kinematics(m, d, q.data()), JK_OK);
     jk_link_pose(m, d, contact_link, Rl, pl);
     double x[3], h_n = 0;
@@ -258,8 +343,13 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
         qp[j] += eps * x.second.velocity[j];
         qm[j] -= eps * x.second.velocity[j];
       }
-      const double pen = -point_height(x.second.position, points[i]);
-      const double rate_pen = -(point_height(qp, points[i]) - point_height(qm, points[i])) / (2 * eps);
+      // the hip's own velocity adds to the point's along the normal
+      double vb[3] = {0, 0, 0}, vb_n = 0;
+      if (base) base->eval(static_cast<double>(x.first) * h, nullptr, vb, nullptr);
+      for (int c = 0; c < 3; c++) vb_n += vb[c] * R[3 * c + 2];
+      const double pen = -point_height(x.first, x.second.position, points[i]);
+      const double rate_pen =
+          -(point_height(x.first, qp, points[i]) - point_height(x.first, qm, points[i])) / (2 * eps) - vb_n;
       if (pen > 0 && k_c * pen + c_c * rate_pen > 0) bits |= 1 << i;
     }
     loaded[x.first] = bits;
@@ -275,7 +365,7 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
     const long k = e.first;
     // the node's differentiator saw k-2, k-1, k (each produced an output),
     // and the truth around it is complete
-    bool have = est.count(k - 1) && est.count(k - 2);
+    bool have = est.count(k - 1) && est.count(k - 2) && (!base || k >= 5);
     for (long j = k - kRelax - 1; have && j <= k + 1; j++) have = tr.count(j) && wr.count(j);
     if (!have) continue;
     candidates++;
@@ -324,7 +414,8 @@ TEST(RoundTrip, NodeRecoversTheAppliedEfforts) {
     nonin(k - 2, nk3.data());
     for (int i = 0; i < n; i++)
       bound[i] += std::max(std::fabs(nk1[i] - 2 * nk[i] + nk2[i]), std::fabs(nk[i] - 2 * nk2[i] + nk3[i])) / 3;
-    unit_map(s.position, A);
+    unit_map(k, s.position, A);
+    base_term(k, s.position, bound);
     for (int c = 0; c < 6; c++) {
       double dw = 0, w1[6], w0[6];
       for (long j = k - kRelax + 1; j <= k; j++) {
