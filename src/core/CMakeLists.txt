@@ -36,6 +36,12 @@ function(jk_c_library name)
   # a * b + c in one rounding where the CPU has FMA (the x86-64-v3 copies of
   # JK_CLONES, or any aarch64): ISO C mode otherwise keeps them apart
   target_compile_options(${name} PRIVATE -ffp-contract=fast)
+  # the AVX-512 copies of JK_CLONES (core.h) are there for the 32 registers:
+  # 256-bit vectors at most, as in the AVX2 copies (jk_sincos would use
+  # 512-bit ones, which lower the clock of some Intel CPUs)
+  if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+    target_compile_options(${name} PRIVATE -mprefer-vector-width=256)
+  endif()
   if(JK_WERROR)
     target_compile_options(${name} PRIVATE -Werror)
   endif()

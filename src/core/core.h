@@ -367,10 +367,14 @@ int jk_joint_kinematics(const jk_model *m, jk_data *d, const double *q);
 /* A loop the compiler vectorizes gets a second copy for x86-64-v3 (AVX2,
  * FMA), chosen at load time by the CPU (GCC's target_clones; a Debian
  * package may not assume AVX2, and the copy runs 2-3x faster where it is
- * there). Not under clang or the sanitizers, whose ifunc support differs. */
+ * there). A third copy for x86-64-v4 (AVX-512, vectors kept to 256 bits by
+ * src/core/CMakeLists.txt) is for its 32 vector registers instead of 16:
+ * the scalar spatial algebra of the tree walks then spills less (jk_rnea's
+ * pass: 312 stack accesses in its code -> 135; jk_rnea on arm7 12 %
+ * faster). Not under clang or the sanitizers, whose ifunc support differs. */
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && \
     !defined(__SANITIZE_ADDRESS__)
-#define JK_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define JK_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define JK_CLONES
 #endif
