@@ -27,11 +27,11 @@ static inline void axis_terms(double v[6], double a[6], int k, int i1, int i2, d
 }
 
 /* one body of the forward pass: its velocity, acceleration and net force
- * from its parent's vp, ap (has_v: qd given, else v = 0 throughout) */
+ * from its parent's vp, ap (has_v: qd given, else v = 0 throughout); vp, ap
+ * are then overwritten with the body's own, for its successor */
 static JK_INLINE void forward_body(const jk_model *m, const jk_data *d, int i, const double *qd,
-                                   const double *qdd, const double *fext, int has_v,
-                                   const double vp[6], const double ap[6], double vo[6],
-                                   double ao[6], double fo[6]) {
+                                   const double *qdd, const double *fext, int has_v, double vp[6],
+                                   double ap[6], double vo[6], double ao[6], double fo[6]) {
   int nd = m->body_nv[i], adr = m->body_dofadr[i], code = m->body_axis_code[i];
   const double *S = d->S + 6 * adr;
   double vi[6] = {0}, ai[6], fi[6];
@@ -93,8 +93,8 @@ static JK_INLINE void forward_body(const jk_model *m, const jk_data *d, int i, c
   if (fext)
     for (int e = 0; e < 6; e++) fi[e] -= fext[6 * i + e];
   for (int e = 0; e < 6; e++) {
-    vo[e] = vi[e];
-    ao[e] = ai[e];
+    vo[e] = vp[e] = vi[e];
+    ao[e] = ap[e] = ai[e];
     fo[e] = fi[e];
   }
 }
@@ -104,34 +104,50 @@ JK_CLONES void jk_rnea_pass(const jk_model *m, const jk_data *d, const double *q
                             const double *qdd, const double *fext, int use_gravity,
                             double *restrict tau, double *restrict v, double *restrict a,
                             double *restrict f) {
-  memset(v, 0, 6 * sizeof(double));
-  memset(a, 0, 6 * sizeof(double));
+  double vp[6] = {0}, ap[6] = {0};
   if (use_gravity) {
-    a[3] = -m->gravity[0];
-    a[4] = -m->gravity[1];
-    a[5] = -m->gravity[2];
+    ap[3] = -m->gravity[0];
+    ap[4] = -m->gravity[1];
+    ap[5] = -m->gravity[2];
   }
+  memcpy(v, vp, sizeof vp);
+  memcpy(a, ap, sizeof ap);
   /* forward: velocities, accelerations and the net force of each body; the
-   * two copies let the compiler drop the velocity terms when qd is NULL */
+   * two copies let the compiler drop the velocity terms when qd is NULL.
+   * vp, ap hold the previous body's, so along a chain (parent i - 1) they
+   * pass in registers, not through a store and a load of v, a */
   for (int i = 1; i < m->nbody; i++) {
     int p = m->body_parent[i];
+    if (p != i - 1) {
+      memcpy(vp, v + 6 * p, sizeof vp);
+      memcpy(ap, a + 6 * p, sizeof ap);
+    }
     if (qd)
-      forward_body(m, d, i, qd, qdd, fext, 1, v + 6 * p, a + 6 * p, v + 6 * i, a + 6 * i,
-                   f + 6 * i);
+      forward_body(m, d, i, qd, qdd, fext, 1, vp, ap, v + 6 * i, a + 6 * i, f + 6 * i);
     else
-      forward_body(m, d, i, qd, qdd, fext, 0, v + 6 * p, a + 6 * p, v + 6 * i, a + 6 * i,
-                   f + 6 * i);
+      forward_body(m, d, i, qd, qdd, fext, 0, vp, ap, v + 6 * i, a + 6 * i, f + 6 * i);
   }
-  /* backward: efforts, and each body's force passed on to its parent */
+  /* backward: efforts, and each body's force passed on to its parent. What
+   * body i + 1 passes to its parent i (a chain) stays in registers, fc, and
+   * is added last, as it would be in f: the same sums in the same order
+   * (FMA contraction may still round one differently, by an ulp). Otherwise
+   * fc is -0, which x + fc leaves as it is (x = -0 too) */
   memset(f, 0, 6 * sizeof(double));
+  double fc[6] = {-0.0, -0.0, -0.0, -0.0, -0.0, -0.0};
   for (int i = m->nbody - 1; i > 0; i--) {
     int p = m->body_parent[i], nd = m->body_nv[i], adr = m->body_dofadr[i];
-    const double *fi = f + 6 * i;
+    double fi[6];
+    for (int e = 0; e < 6; e++) f[6 * i + e] = fi[e] = f[6 * i + e] + fc[e];
     for (int k = 0; k < nd; k++) tau[adr + k] = jk_S_dot(m, d, i, k, fi);
-    if (p > 0) {
-      double fp[6];
-      jk_body_force_to_parent(m, d, i, fp, fi);
-      for (int e = 0; e < 6; e++) f[6 * p + e] += fp[e];
+    double fp[6] = {-0.0, -0.0, -0.0, -0.0, -0.0, -0.0};
+    if (p > 0) jk_body_force_to_parent(m, d, i, fp, fi);
+    if (p == i - 1) {
+      memcpy(fc, fp, sizeof fc);
+    } else {
+      for (int e = 0; e < 6; e++) {
+        f[6 * p + e] += fp[e];
+        fc[e] = -0.0;
+      }
     }
   }
 }
