@@ -36,6 +36,17 @@ JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
   for (int i = nb - 1; i > 0; i--) {
     const double *c = Ic + 10 * i;
     int p = m->body_parent[i], adr = m->body_dofadr[i];
+    if (p > 0) {
+      /* Ic_parent += X^T Ic X, with the child pose R = E^T, r in the
+       * parent; before the walk below, which does not need it, so that the
+       * chain of composite inertias to the root runs beside the walk */
+      double h[3], I[6];
+      jk_body_inertia_to_parent(m, d, i, h, I, c[0], c + 1, c + 4);
+      double *cp = Ic + 10 * p;
+      cp[0] += c[0];
+      for (int e = 0; e < 3; e++) cp[1 + e] += h[e];
+      for (int e = 0; e < 6; e++) cp[4 + e] += I[e];
+    }
     for (int k = 0; k < m->body_nv[i]; k++) {
       /* F = Ic S_k, then walk it to the root, projecting on every joint */
       double F[6], Ft[6];
@@ -65,15 +76,6 @@ JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
           d->M[row * nv + pa + kk] = d->M[(pa + kk) * nv + row] = x;
         }
       }
-    }
-    if (p > 0) {
-      /* Ic_parent += X^T Ic X, with the child pose R = E^T, r in the parent */
-      double h[3], I[6];
-      jk_body_inertia_to_parent(m, d, i, h, I, c[0], c + 1, c + 4);
-      double *cp = Ic + 10 * p;
-      cp[0] += c[0];
-      for (int e = 0; e < 3; e++) cp[1 + e] += h[e];
-      for (int e = 0; e < 6; e++) cp[4 + e] += I[e];
     }
   }
   jk_stack_free(d, mark);
