@@ -21,6 +21,73 @@ static inline void inertia_axis(double F[6], const double *c, int k, double sg) 
   F[3 + i2] = sg * h[i1];
 }
 
+/* F = Ic S_k: column k of body i's joint times its composite inertia c */
+static JK_INLINE void column_force(const jk_model *m, const jk_data *d, int i, int k,
+                                   const double *c, double F[6]) {
+  int code = m->body_jnttype[i] == JK_JOINT_REVOLUTE ? m->body_axis_code[i] : 0;
+  double sg = code > 0 ? 1.0 : -1.0;
+  switch (code > 0 ? code : -code) {
+    case 1: inertia_axis(F, c, 0, sg); break;
+    case 2: inertia_axis(F, c, 1, sg); break;
+    case 3: inertia_axis(F, c, 2, sg); break;
+    default: jk_inertia_mul(F, c[0], c + 1, c + 4, d->S + 6 * (m->body_dofadr[i] + k));
+  }
+}
+
+/* M's entries (row, dofs of body j) = S_j . F, and their mirror images */
+static JK_INLINE void project(const jk_model *m, jk_data *d, int j, int row, const double F[6]) {
+  int nv = m->nv, adr = m->body_dofadr[j];
+  if (m->body_nv[j] == 1) {
+    d->M[row * nv + adr] = d->M[adr * nv + row] = jk_S_dot(m, d, j, 0, F);
+    return;
+  }
+  for (int k = 0; k < m->body_nv[j]; k++)
+    d->M[row * nv + adr + k] = d->M[(adr + k) * nv + row] = jk_S_dot(m, d, j, k, F);
+}
+
+/* the n forces F (n = 1 or 2 once inlined) from body j's coordinates to its
+ * parent's; k as for jk_rot_apply */
+static JK_INLINE void forces_to_parent_k(const double *E, int k, const double *r, int n,
+                                         double F[][6]) {
+  for (int c = 0; c < n; c++) {
+    double Ft[6];
+    jkXT_force_k(Ft, E, k, r, F[c]);
+    memcpy(F[c], Ft, sizeof Ft);
+  }
+}
+
+/* one step of the walk of n columns of M (rows row[c]), as forces F[c] in
+ * body j's coordinates: to j's parent, and projected on its joint */
+static JK_INLINE void walk_step(const jk_model *m, jk_data *d, int j, int n, double F[][6],
+                                const int row[]) {
+  const double *E = d->Xrot + 9 * j, *r = d->Xpos + 3 * j;
+  switch (m->body_rotaxis[j]) {
+    case 1: forces_to_parent_k(E, 0, r, n, F); break;
+    case 2: forces_to_parent_k(E, 1, r, n, F); break;
+    case 3: forces_to_parent_k(E, 2, r, n, F); break;
+    default: forces_to_parent_k(E, -1, r, n, F); break;
+  }
+  for (int c = 0; c < n; c++) project(m, d, m->body_parent[j], row[c], F[c]);
+}
+
+/* the walk from body j to the root, projecting on every joint on the way.
+ * Two columns walk one path together: two independent chains of
+ * transforms, one dispatch per step */
+static JK_INLINE void walk(const jk_model *m, jk_data *d, int j, int n, double F[][6],
+                           const int row[]) {
+  for (; m->body_parent[j] > 0; j = m->body_parent[j]) walk_step(m, d, j, n, F, row);
+}
+
+/* Ic_parent += X^T Ic X, with the child pose R = E^T, r in the parent */
+static JK_INLINE void composite_to_parent(const jk_model *m, const jk_data *d, double *Ic, int i) {
+  const double *c = Ic + 10 * i;
+  double h[3], I[6], *cp = Ic + 10 * m->body_parent[i];
+  jk_body_inertia_to_parent(m, d, i, h, I, c[0], c + 1, c + 4);
+  cp[0] += c[0];
+  for (int e = 0; e < 3; e++) cp[1 + e] += h[e];
+  for (int e = 0; e < 6; e++) cp[4 + e] += I[e];
+}
+
 JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
   int nb = m->nbody, nv = m->nv;
   /* composite inertias (m, h, I) per body, in body coords: 10 per body */
@@ -34,48 +101,35 @@ JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
   }
   memset(d->M, 0, (size_t)nv * (size_t)nv * sizeof(double));
   for (int i = nb - 1; i > 0; i--) {
-    const double *c = Ic + 10 * i;
     int p = m->body_parent[i], adr = m->body_dofadr[i];
-    if (p > 0) {
-      /* Ic_parent += X^T Ic X, with the child pose R = E^T, r in the
-       * parent; before the walk below, which does not need it, so that the
-       * chain of composite inertias to the root runs beside the walk */
-      double h[3], I[6];
-      jk_body_inertia_to_parent(m, d, i, h, I, c[0], c + 1, c + 4);
-      double *cp = Ic + 10 * p;
-      cp[0] += c[0];
-      for (int e = 0; e < 3; e++) cp[1 + e] += h[e];
-      for (int e = 0; e < 6; e++) cp[4 + e] += I[e];
+    /* each composite inertia goes to the parent before the walks below,
+     * which do not need it, so that their chain to the root runs beside
+     * them */
+    if (p > 0) composite_to_parent(m, d, Ic, i);
+    if (p > 0 && p == i - 1 && m->body_nv[i] == 1 && m->body_nv[p] == 1) {
+      /* a one-dof body on a one-dof parent i - 1, whose composite inertia
+       * is now complete (its children are i and above): i's column takes
+       * its first step, then both columns walk from p together */
+      double F[2][6];
+      int row[2] = {adr, m->body_dofadr[p]};
+      column_force(m, d, i, 0, Ic + 10 * i, F[0]);
+      project(m, d, i, row[0], F[0]);
+      walk_step(m, d, i, 1, F, row);
+      if (m->body_parent[p] > 0) composite_to_parent(m, d, Ic, p);
+      column_force(m, d, p, 0, Ic + 10 * p, F[1]);
+      project(m, d, p, row[1], F[1]);
+      walk(m, d, p, 2, F, row);
+      i--;
+      continue;
     }
     for (int k = 0; k < m->body_nv[i]; k++) {
       /* F = Ic S_k, then walk it to the root, projecting on every joint */
-      double F[6], Ft[6];
-      int code = m->body_jnttype[i] == JK_JOINT_REVOLUTE ? m->body_axis_code[i] : 0;
-      double sg = code > 0 ? 1.0 : -1.0;
-      switch (code > 0 ? code : -code) {
-        case 1: inertia_axis(F, c, 0, sg); break;
-        case 2: inertia_axis(F, c, 1, sg); break;
-        case 3: inertia_axis(F, c, 2, sg); break;
-        default: jk_inertia_mul(F, c[0], c + 1, c + 4, d->S + 6 * (adr + k));
-      }
+      double F[1][6];
       int row = adr + k;
-      for (int kk = 0; kk <= k; kk++) {
-        double x = jk_S_dot(m, d, i, kk, F);
-        d->M[row * nv + adr + kk] = d->M[(adr + kk) * nv + row] = x;
-      }
-      for (int j = i; m->body_parent[j] > 0; j = m->body_parent[j]) {
-        jk_body_force_to_parent(m, d, j, Ft, F);
-        memcpy(F, Ft, sizeof F);
-        int pj = m->body_parent[j], pa = m->body_dofadr[pj];
-        if (m->body_nv[pj] == 1) {
-          d->M[row * nv + pa] = d->M[pa * nv + row] = jk_S_dot(m, d, pj, 0, F);
-          continue;
-        }
-        for (int kk = 0; kk < m->body_nv[pj]; kk++) {
-          double x = jk_S_dot(m, d, pj, kk, F);
-          d->M[row * nv + pa + kk] = d->M[(pa + kk) * nv + row] = x;
-        }
-      }
+      column_force(m, d, i, k, Ic + 10 * i, F[0]);
+      for (int kk = 0; kk <= k; kk++)
+        d->M[row * nv + adr + kk] = d->M[(adr + kk) * nv + row] = jk_S_dot(m, d, i, kk, F[0]);
+      walk(m, d, i, 1, F, &row);
     }
   }
   jk_stack_free(d, mark);
