@@ -7,7 +7,9 @@
      (scripts/record_bag.sh), with config/demo_leg3.yaml for the node. The bag's
      /tf_static carries the force-plate frame; its /true_efforts (what the
      simulator applied) are played too with truth:=true (the default when
-     recording), for comparison with joint_efforts.
+     recording), for comparison with joint_efforts. A trial with a moving
+     hip (data/leg3_sim_moving_hip.bag) needs world_frame:=world: the node
+     then takes the hip's motion from the bag's /tf, which is played too.
      The launch ends when the bag has been played (unless loop or
      required:=false). -->
 <launch>
@@ -20,7 +22,8 @@
   <arg name="record" default="" doc="if set: bag file recording the node's outputs and the truth"/>
   <arg name="truth" default="$(eval record != '')" doc="also play /true_efforts (needs a subscriber: see the player)"/>
   <arg name="required" default="true" doc="end the launch when the bag has been played (false: keep the node and the player running, so that all the player queued is delivered)"/>
-  <arg name="topics" default="/joint_states /force_plate/wrench /tf_static" doc="the bag's input topics to play"/>
+  <arg name="world_frame" default="" doc="the node's ~world_frame (a moving base, its pose on the bag's /tf); empty: config's"/>
+  <arg name="topics" default="$(eval '/joint_states /force_plate/wrench /tf_static' + (' /tf' if arg('world_frame') else ''))" doc="the bag's input topics to play"/>
 
   <param name="/use_sim_time" value="true"/>
   <param name="robot_description" textfile="$(arg model)"/>
@@ -30,6 +33,7 @@
   <node if="$(arg rviz)" name="robot_state_publisher" pkg="robot_state_publisher" type="robot_state_publisher"/>
   <node name="joint_kinetics" pkg="joint_kinetics" type="joint_kinetics_node" output="screen">
     <rosparam command="load" file="$(arg config)"/>
+    <param if="$(eval world_frame != '')" name="world_frame" value="$(arg world_frame)"/>
   </node>
   <!-- The player must not start before the node has subscribed, or the
        bag's first samples are lost to it. rosbag play 1.15's -d sleeps once,
