@@ -100,6 +100,7 @@ jk_rostest(round_trip)
 jk_rostest(round_trip_exo)  # the same with an exoskeleton: biological vs the human's true efforts
 jk_rostest(round_trip_bag)  # the same through data/leg3_sim.bag and launch/playback.launch
 jk_rostest(round_trip_moving_hip)  # the same with the hip moving as a walking pelvis
+jk_rostest(round_trip_moving_hip_bag)  # that through data/leg3_sim_moving_hip.bag
 
 # faults a live system meets (publishers and the master restarting): a
 # script with its own private master, slower than a rostest case; one JUnit
