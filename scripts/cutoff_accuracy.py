@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """How the cutoff choice bears on jk_analyze's moments, against known truth.
 
-Usage: /usr/bin/python3 scripts/cutoff_accuracy.py [JK_ANALYZE] [--bag BAG]
+Usage: /usr/bin/python3 scripts/cutoff_accuracy.py [JK_ANALYZE] [--bag BAG] [--world-frame FRAME]
        (after scripts/build.sh; default devel/lib/joint_kinetics/jk_analyze
-       and data/leg3_sim.bag)
+       and data/leg3_sim.bag; for data/leg3_sim_moving_hip.bag pass
+       --world-frame world, so that the hip's motion on its /tf is used)
 
 The bag is jk_simulator's recording of the hip-fixed leg3 walking on its
 force plate (1 kHz joint states and plate, and /true_efforts: the efforts
@@ -55,9 +56,10 @@ def errors(out_csv, true):
         names = f.readline().strip().split(",")
         rows = [[float(x) for x in line.split(",")] for line in f]
     res = {}
+    joints = next(iter(true.values())).keys()
     for c, name in enumerate(names):
-        if not name.startswith("tau:"):
-            continue
+        if not name.startswith("tau:") or name[4:] not in joints:
+            continue  # a moving base's residual columns have no truth
         joint, e2, peak, n = name[4:], 0.0, 0.0, 0
         for r in rows:
             t = true.get(round(r[0] * 1e6) * 1000)  # stamps are whole microseconds
@@ -77,6 +79,7 @@ def main():
     p.add_argument("jk_analyze", nargs="?",
                    default=os.path.join(HERE, "..", "devel", "lib", "joint_kinetics", "jk_analyze"))
     p.add_argument("--bag", default=os.path.join(HERE, "..", "data", "leg3_sim.bag"))
+    p.add_argument("--world-frame", default="", help="jk_analyze --world-frame (a moving base)")
     a = p.parse_args()
     true = truth(a.bag)
     urdf = os.path.join(HERE, "..", "urdf", "leg3.urdf")
@@ -89,7 +92,8 @@ def main():
                 out = os.path.join(tmp, "out.csv")
                 run = subprocess.run([a.jk_analyze, "--urdf", urdf, "--bag", bag,
                                       "--wrench", "/force_plate/wrench=foot",
-                                      "--gravity", "0,-9.81,0", "--cutoff", cutoff, "--out", out],
+                                      "--gravity", "0,-9.81,0", "--cutoff", cutoff, "--out", out]
+                                     + (["--world-frame", a.world_frame] if a.world_frame else []),
                                      capture_output=True, text=True)
                 if run.returncode != 0:
                     sys.exit(run.stderr.strip())

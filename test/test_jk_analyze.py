@@ -347,7 +347,8 @@ class FilterTest(AnalyzeTest):
 AUTO = re.compile(r"^jk_analyze: --cutoff auto: (?P<fc>\S+) Hz, the lowest of the positions' "
                   r"residual-analysis cutoffs \(Winter 2009, sec\. 3\.4\.4\.3; noise line fitted "
                   r"over (?P<lo>\S+)\.\.(?P<hi>\S+) Hz\): (?P<cols>.*)$")
-AUTO_COLUMN = re.compile(r"^(?P<col>q:\S+) (?P<fc>\S+) Hz \(noise rms (?P<noise>\S+)\)$")
+AUTO_COLUMN = re.compile(r"^(?P<col>q:\S+) (?P<fc>\S+) Hz \(noise rms (?P<noise>[^;)]+)"
+                         r"(?P<unused>; not used: no motion above its noise)?\)$")
 
 
 class AutoCutoffTest(AnalyzeTest):
@@ -366,7 +367,8 @@ class AutoCutoffTest(AnalyzeTest):
         for part in m.group("cols").split(", "):
             c = AUTO_COLUMN.match(part)
             self.assertIsNotNone(c, part)
-            cols[c.group("col")] = (float(c.group("fc")), float(c.group("noise")))
+            cols[c.group("col")] = (float(c.group("fc")), float(c.group("noise")),
+                                    c.group("unused") is None)
         with open(out) as f:
             return float(m.group("fc")), (float(m.group("lo")), float(m.group("hi"))), cols, \
                 parse_csv(f.read())[1]
@@ -383,16 +385,50 @@ class AutoCutoffTest(AnalyzeTest):
                 "--gravity", "0,-9.81,0"]
         fc, fit_range, cols, auto = self.run_auto(*args)
         self.assertEqual(sorted(cols), ["q:ankle_joint", "q:hip_joint", "q:knee_joint"])
-        for col, (col_fc, noise) in cols.items():
+        for col, (col_fc, noise, used) in cols.items():
             self.assertAlmostEqual(noise / math.radians(0.2), 1.0, delta=0.15, msg=col)
             self.assertGreaterEqual(col_fc, fc, col)
-        self.assertEqual(fc, min(c for c, _ in cols.values()))
+            self.assertTrue(used, col)
+        self.assertEqual(fc, min(c for c, _, _ in cols.values()))
         self.assertTrue(4.0 <= fc <= 8.0, fc)
         self.assertEqual(fit_range, (20.0, 40.0))  # 0.2..0.4 of the 100 Hz sampling
         # the same as the cutoff given by hand (it is printed to 10 digits)
         fixed = self.analyze(*args, "--cutoff", repr(fc))[1]
         for k in fixed:
             np.testing.assert_allclose(auto[k], fixed[k], rtol=1e-6, atol=1e-6, err_msg=k)
+
+    def test_columns_without_motion_are_not_used(self):
+        # a column that does not move above its noise says nothing of where
+        # the signal ends, and its residual analysis gives the search's floor:
+        # the bundled walking trial with the ankle replaced by a constant
+        # (a joint that never moves, a root coordinate that is not used), by
+        # a straight line, and by pure noise of 0.2 deg (a joint at rest):
+        # the ankle is reported but not used, and the cutoff is the lower of
+        # the hip's and the knee's, as they are without it. All columns
+        # constant: the default 6 Hz, said so.
+        with open(os.path.join(SRC, "data", "leg3_walk_states.csv")) as f:
+            names, cols = parse_csv(f.read())
+        urdf, wrenches = self.urdf("leg3.urdf"), os.path.join(SRC, "data", "leg3_walk_wrenches.csv")
+        t = cols["time"]
+        rng = np.random.default_rng(7)
+        for ankle in (0 * t + 0.1, 0.2 + 0.05 * t, 0.1 + rng.normal(0.0, math.radians(0.2), t.size)):
+            states = self.path("still.csv")
+            write_csv(states, [(n, ankle if n == "q:ankle_joint" else cols[n])
+                               for n in names if n.startswith(("time", "q:"))])
+            fc, _, rep, _ = self.run_auto("--urdf", urdf, "--states", states, "--wrenches", wrenches,
+                                          "--gravity", "0,-9.81,0")
+            self.assertFalse(rep["q:ankle_joint"][2])
+            self.assertTrue(rep["q:hip_joint"][2] and rep["q:knee_joint"][2])
+            self.assertEqual(fc, min(rep["q:hip_joint"][0], rep["q:knee_joint"][0]))
+            self.assertGreater(fc, 4.0)
+        states = self.path("all_still.csv")
+        write_csv(states, [(n, 0 * t + 0.1) if n.startswith("q:") else (n, t)
+                           for n in names if n.startswith(("time", "q:"))])
+        out = self.path("still_out.csv")
+        rc, _, err = self.run_tool("--urdf", urdf, "--states", states, "--wrenches", wrenches,
+                                   "--gravity", "0,-9.81,0", "--cutoff", "auto", "--out", out)
+        self.assertEqual(rc, 0, err)
+        self.assertIn("--cutoff auto: 6 Hz, the default: no position column moves above its noise", err)
 
     def test_follows_the_noise(self):
         # a 1 Hz pendulum at 1 kHz: more noise, lower cutoff; the estimate

@@ -840,6 +840,15 @@ class SimulatorBagTest(BagTest):
             self.assertLess(rms[j], 0.03 * peak[j], j)
         fixed, _ = self.error_against_truth("leg3_sim_moving_hip.bag")
         self.assertGreater(fixed["hip_joint"], 1.5 * rms["hip_joint"])
+        # --cutoff auto with the moving base: the root's coordinates that do
+        # not move (x, z, the quaternion) are left out of the residual
+        # analysis, which otherwise chose its floor, 0.4 Hz (37 % at the
+        # hip); on this noise-free trial the cutoff is then high (measured
+        # 164.5 Hz) and the error as unfiltered (measured 1.0 / 1.0 / 0.5 %)
+        auto, _ = self.error_against_truth("leg3_sim_moving_hip.bag", "--world-frame", "world",
+                                           "--cutoff", "auto")
+        for j in JOINTS:
+            self.assertLess(auto[j], 0.03 * peak[j], j)
 
 
 if __name__ == "__main__":

@@ -501,9 +501,38 @@ std::vector<std::vector<double>> continuous_positions(const jk::csv::Table &t, c
   return x;
 }
 
+// rms of x about its least-squares straight line (uniform samples)
+double rms_about_line(const std::vector<double> &x) {
+  const double n = static_cast<double>(x.size()), tm = (n - 1) / 2;
+  double xm = 0, sxt = 0, stt = 0;
+  for (double v : x) xm += v / n;
+  for (std::size_t i = 0; i < x.size(); i++) {
+    sxt += (static_cast<double>(i) - tm) * (x[i] - xm);
+    stt += (static_cast<double>(i) - tm) * (static_cast<double>(i) - tm);
+  }
+  const double b = stt > 0 ? sxt / stt : 0;
+  double ss = 0;
+  for (std::size_t i = 0; i < x.size(); i++) {
+    const double e = x[i] - xm - b * (static_cast<double>(i) - tm);
+    ss += e * e;
+  }
+  return std::sqrt(ss / n);
+}
+
+// A position column whose motion is not above its noise -- a constant (a
+// floating root's unused coordinates, a quaternion that never turns), a
+// straight line, a joint at rest measured with noise: rms about its
+// least-squares line at most this many times the analysis' noise estimate
+// (pure noise gives ~1), plus 1e-12 of its size for rounding -- says nothing of where a signal ends: its residual
+// lies on the noise floor from the lowest cutoff on, and as the lowest of the
+// columns it would pull the cutoff down to the search's floor.
+constexpr double kSignalOverNoise = 2.0;
+
 // --cutoff auto: Winter's residual analysis (jk_residual_cutoff) of every
 // position column (as continuous_positions gives it), and the lowest of
-// their cutoffs for all of them and the wrenches. Matched filtering needs one cutoff, and the moments need the
+// their cutoffs for all of them and the wrenches; columns without motion
+// above their noise (kSignalOverNoise) are analysed and reported but not
+// used, and with none left the default cutoff is taken. Matched filtering needs one cutoff, and the moments need the
 // accelerations, whose noise grows with the cutoff's 2.5th power while the
 // analysis balances the positions' errors: of the columns' cutoffs the lowest
 // errs on the side that matters for kinetics (measured in
@@ -521,6 +550,7 @@ double residual_cutoff(const jk::csv::Table &states, const std::vector<jk::csv::
   const std::vector<std::vector<double>> q = continuous_positions(states, m, root);
   double chosen = std::numeric_limits<double>::infinity();
   std::string per_column;
+  bool analysed = false;
   for (std::size_t c = 0; c < states.names.size(); c++) {
     if (states.names[c].compare(0, 2, "q:") != 0) continue;
     jk_residual_fit fit;
@@ -529,11 +559,22 @@ double residual_cutoff(const jk::csv::Table &states, const std::vector<jk::csv::
     if (rc != JK_OK)
       states.fail_header(c, std::string("--cutoff auto: residual analysis failed: ") +
                                 jk_strerror(rc));
-    chosen = std::min(chosen, fit.cutoff_hz);
+    analysed = true;
+    double size = 0;
+    for (double v : q[c]) size = std::max(size, std::fabs(v));
+    const bool moves = rms_about_line(q[c]) > kSignalOverNoise * fit.noise_rms + 1e-12 * size;
+    if (moves) chosen = std::min(chosen, fit.cutoff_hz);
     per_column += (per_column.empty() ? "" : ", ") + states.names[c] + " " +
-                  num(fit.cutoff_hz) + " Hz (noise rms " + num(fit.noise_rms) + ")";
+                  num(fit.cutoff_hz) + " Hz (noise rms " + num(fit.noise_rms) +
+                  (moves ? ")" : "; not used: no motion above its noise)");
   }
-  if (per_column.empty()) return kDefaultCutoffHz;  // read_states names the missing columns
+  if (!analysed) return kDefaultCutoffHz;  // read_states names the missing columns
+  if (!std::isfinite(chosen)) {
+    report("--cutoff auto: " + num(kDefaultCutoffHz) +
+           " Hz, the default: no position column moves above its noise (residual analysis: " +
+           per_column + ")");
+    return kDefaultCutoffHz;
+  }
   report("--cutoff auto: " + num(chosen) +
          " Hz, the lowest of the positions' residual-analysis cutoffs (Winter 2009, "
          "sec. 3.4.4.3; noise line fitted over " + num(max_hz / 2) + ".." + num(max_hz) +
