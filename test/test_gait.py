@@ -276,6 +276,42 @@ class SimulatorTrialTest(GaitTest):
         _, summary = read_csv(os.path.join(d, "summary.csv"))
         self.assertEqual((summary[0]["accepted"], summary[0]["incomplete"]), ("5", "2"))
 
+    def test_strikes_at_the_moving_hip_contact_onsets(self):
+        """The same on data/leg3_sim_moving_hip.bag read directly (--bag,
+        the hip's motion from its tf): the plate is fixed in the world while
+        the hip rises and falls, and the events still lie within one plate
+        sample before the first loaded sample and within 10 ms before the
+        first unloaded one."""
+        import rosbag
+        bag = os.path.join(base.SRC, "data", "leg3_sim_moving_hip.bag")
+        t0, stamps, fz = None, [], []
+        with rosbag.Bag(bag) as b:
+            for topic, msg, _ in b.read_messages(topics=["/joint_states", "/force_plate/wrench"]):
+                if topic == "/joint_states":
+                    t0 = t0 or msg.header.stamp
+                else:
+                    stamps.append(msg.header.stamp)
+                    fz.append(msg.wrench.force.z)  # along the plate's normal
+        t = np.array([(s - t0).to_sec() for s in stamps])
+        loaded = np.array(fz) > 0
+        edges = np.nonzero(np.diff(loaded.astype(int)))[0] + 1
+        onsets = [t[k] for k in edges if loaded[k]]
+        ends = [t[k] for k in edges if not loaded[k]]
+        d = self.path("moving")
+        rc, _, err = self.run_tool("--urdf", self.leg3(), "--bag", bag, "--wrench",
+                                   "/force_plate/wrench=foot", "--gravity", Y_UP, "--world-frame",
+                                   "world", "--gait", "foot", "--report", d, "--no-plot", "--out",
+                                   self.path("moving.csv"))
+        self.assertEqual(rc, 0, err)
+        ev = self.events(d)
+        strikes = [x for x, e in ev if e == "strike"]
+        offs = [x for x, e in ev if e == "off"]
+        self.assertEqual((len(strikes), len(offs)), (len(onsets), len(ends)))
+        lead = np.array(onsets) - strikes
+        self.assertTrue(((lead > 0) & (lead < 1 / PLATE_HZ)).all(), lead)
+        lead_off = np.array(ends) - offs
+        self.assertTrue(((lead_off > 0) & (lead_off < 0.01)).all(), lead_off)
+
 
 class NormaliseTest(GaitTest):
     def one_stride(self):
