@@ -1,5 +1,6 @@
 # jk_simulator parameters (private, ~name) for urdf/leg3.urdf: a hip-fixed
-# leg walking on a treadmill force plate. launch/demo.launch loads this file.
+# leg walking on a treadmill force plate (config/sim_leg3_moving_hip.yaml,
+# loaded on top, moves the hip). launch/demo.launch loads this file.
 # The model is robot_description (fixed base; 1-dof joints only).
 
 # Steps per second of wall-clock time; stamps are exactly t0 + k / rate_hz

@@ -6,8 +6,8 @@ Usage: /usr/bin/python3 scripts/cutoff_accuracy.py [JK_ANALYZE] [--bag BAG] [--w
        and data/leg3_sim.bag; for data/leg3_sim_moving_hip.bag pass
        --world-frame world, so that the hip's motion on its /tf is used)
 
-The bag is jk_simulator's recording of the hip-fixed leg3 walking on its
-force plate (1 kHz joint states and plate, and /true_efforts: the efforts
+The bag is jk_simulator's recording of leg3 walking on its
+force plate (hip fixed, or moving with data/leg3_sim_moving_hip.bag) (1 kHz joint states and plate, and /true_efforts: the efforts
 the simulator applied). For each noise level it writes a copy whose joint
 positions carry Gaussian noise (fixed seed; the 0.2 deg level also 2 N on
 each force component), runs `jk_analyze --bag` with each cutoff, and prints
