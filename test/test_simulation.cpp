@@ -302,6 +302,7 @@ TEST(Simulation, BasePathIsTheWorldDynamicsOfATranslatingRoot) {
     double qdd[3], pb[3], vb[3], ab[3];
     ASSERT_EQ(jk_aba(&s.model(), d, s.q(), s.qd(), tau, nullptr, qdd), JK_OK);
     s.base_motion(s.time(), pb, vb, ab);
+    for (int e = 0; e < 3; e++) EXPECT_EQ(s.base_position()[e], pb[e]) << "the base at time()";
     // floating root: q = [p, quaternion (x y z w)], qd and qdd body-frame
     // [omega; v] (identity orientation: the world's axes)
     double qw[10] = {pb[0], pb[1], pb[2], 0, 0, 0, 1}, qdw[9] = {0, 0, 0, vb[0], vb[1], vb[2]},

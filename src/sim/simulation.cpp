@@ -113,7 +113,7 @@ Simulation::Simulation(ModelPtr model, const SimConfig &cfg) : model_(std::move(
   jk_model_neutral(model_.get(), q_.data());
   jk_mimic_q(model_.get(), q_.data());  // followers at their offsets
   frame_at(0.0);
-  contact(0.0, q_.data(), qd_.data(), nullptr, plate_.data());
+  contact(q_.data(), qd_.data(), nullptr, plate_.data());
 }
 
 Simulation::~Simulation() { jk_data_destroy(data_); }
@@ -129,7 +129,7 @@ void Simulation::set_state(const double *q, const double *qd) {
   // the followers' entries follow their masters
   jk_mimic_q(model_.get(), q_.data());
   jk_mimic_v(model_.get(), qd_.data());
-  contact(time(), q_.data(), qd_.data(), nullptr, plate_.data());
+  contact(q_.data(), qd_.data(), nullptr, plate_.data());
 }
 
 void Simulation::base_motion(double t, double *p, double *v, double *a) const {
@@ -142,14 +142,14 @@ void Simulation::base_motion(double t, double *p, double *v, double *a) const {
 }
 
 void Simulation::frame_at(double t) {
-  if (!cfg_.base_path) return;  // the constructor's gravity stays
+  if (!cfg_.base_path) return;  // the constructor's gravity stays, the base at 0
   double a[3], g[3];
-  cfg_.base_path->eval(t, nullptr, nullptr, a);
+  cfg_.base_path->eval(t, base_p_.data(), base_v_.data(), a);
   for (int i = 0; i < 3; i++) g[i] = cfg_.gravity[i] - a[i];
   jk_model_set_gravity(model_.get(), g);  // finite: checked series, finite t
 }
 
-void Simulation::contact(double t, const double *q, const double *qd, double *fext, double *plate) const {
+void Simulation::contact(const double *q, const double *qd, double *fext, double *plate) const {
   if (plate) std::fill(plate, plate + 6, 0.0);
   if (fext) std::fill(fext, fext + 6 * model_->nbody, 0.0);
   if (contact_link_ < 0) return;
@@ -158,8 +158,7 @@ void Simulation::contact(double t, const double *q, const double *qd, double *fe
   const ContactConfig &c = cfg_.contact;
   const int body = model_->link_body[contact_link_];
   const double *R = data_->xrot + 9 * body, *p = data_->xpos + 3 * body, *v = data_->v + 6 * body;
-  double pb[3], vb[3];  // the root in the world (header)
-  base_motion(t, pb, vb, nullptr);
+  const Vec3 &pb = base_p_, &vb = base_v_;  // the root in the world (header)
   Vec3 F_sum{{0, 0, 0}}, N_sum{{0, 0, 0}};
   for (const Vec3 &b : body_points_) {
     // velocity of the point in body coords, then both into the world
@@ -215,7 +214,7 @@ int Simulation::step(const double *tau) {
       // (header)
       jk_integrate_q(model_.get(), q_tmp_.data(), qd_tmp_.data(), 0.5 * h, q_mid_.data());
       jk_mimic_q(model_.get(), q_mid_.data());  // mimic couplings exact, as below
-      contact(t_mid, q_mid_.data(), qd_tmp_.data(), fext_.data(), nullptr);
+      contact(q_mid_.data(), qd_tmp_.data(), fext_.data(), nullptr);
     }
     const int rc = jk_rk4(model_.get(), data_, q_tmp_.data(), qd_tmp_.data(), tau,
                           contact_link_ >= 0 ? fext_.data() : nullptr, h, q_tmp_.data(), qd_tmp_.data());
@@ -244,7 +243,7 @@ int Simulation::step(const double *tau) {
   qd_.swap(qd_tmp_);
   steps_++;
   frame_at(time());
-  contact(time(), q_.data(), qd_.data(), nullptr, plate_.data());
+  contact(q_.data(), qd_.data(), nullptr, plate_.data());
   return JK_OK;
 }
 

@@ -210,12 +210,17 @@ class Simulation {
   // The root link's origin in the world at t (s), and its velocity and
   // acceleration (m, m/s, m/s^2; any may be NULL); zero without a base path.
   void base_motion(double t, double *p, double *v, double *a) const;
+  // The root link's origin in the world at time() (m; zero without a base path).
+  const Vec3 &base_position() const { return base_p_; }
 
  private:
-  // Contact forces at time t and state (q, qd) into fext (nbody x 6, body
-  // coords) and the plate wrench (6); either may be NULL. Uses data_ (poses).
-  void contact(double t, const double *q, const double *qd, double *fext, double *plate) const;
-  // The model's gravity: the effective g - a_b(t) of the header
+  // Contact forces at state (q, qd), the base where frame_at put it, into
+  // fext (nbody x 6, body coords) and the plate wrench (6); either may be
+  // NULL. Uses data_ (poses).
+  void contact(const double *q, const double *qd, double *fext, double *plate) const;
+  // The moving frame at time t: the base's position and velocity (base_p_,
+  // base_v_, for contact) and the model's gravity, the effective g - a_b(t)
+  // of the header; one evaluation of the path for both
   void frame_at(double t);
 
   ModelPtr model_;
@@ -228,6 +233,7 @@ class Simulation {
   std::vector<double> q_mid_;  // predicted sub-step midpoint position
   std::array<double, 9> plate_R_{};
   std::array<double, 6> plate_{};
+  Vec3 base_p_{{0, 0, 0}}, base_v_{{0, 0, 0}};  // the base at frame_at's time (zero: no path)
   long steps_ = 0;
 };
 

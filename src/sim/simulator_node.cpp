@@ -387,8 +387,7 @@ class SimulatorNode {
     }
     if (sim_->config().base_path) {
       geometry_msgs::TransformStamped &T = base_msg_.transforms[0];
-      double p[3];
-      sim_->base_motion(sim_->time(), p, nullptr, nullptr);
+      const Vec3 &p = sim_->base_position();  // at the state's time, t_k
       T.header.stamp = stamp;
       T.transform.translation.x = p[0];
       T.transform.translation.y = p[1];
