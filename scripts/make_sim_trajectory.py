@@ -68,21 +68,24 @@ SOLE_X = (-0.04, 0.17)  # heel and ball, foot frame: its contact_points
 HIP_HARMONICS = 3
 
 
-def fit(points, harmonics):
-    """Least-squares coefficients [c0, c1, s1, ...] of the periodic series
-    (period 100 %) through points; the same fit as make_example_trial's."""
-    x = np.array([p for p, _ in points]) / 100.0 * 2 * math.pi
-    y = np.array([v for _, v in points])
-    basis = np.column_stack(
+def basis(pct, harmonics):
+    """Columns 1, cos(k x), sin(k x), k = 1..harmonics, of the periodic series
+    [c0, c1, s1, ...] at pct (% of the cycle; period 100 %)."""
+    x = np.asarray(pct) / 100.0 * 2 * math.pi
+    return np.column_stack(
         [np.ones_like(x)] + [f(k * x) for k in range(1, harmonics + 1) for f in (np.cos, np.sin)])
-    return np.linalg.lstsq(basis, y, rcond=None)[0]
+
+
+def fit(points, harmonics):
+    """Least-squares coefficients [c0, c1, s1, ...] through points; the same
+    fit as make_example_trial's."""
+    return np.linalg.lstsq(basis([p for p, _ in points], harmonics),
+                           np.array([v for _, v in points]), rcond=None)[0]
 
 
 def series(coef, pct):
     """The periodic series [c0, c1, s1, ...] at pct (% of the cycle)."""
-    x = np.asarray(pct) / 100.0 * 2 * math.pi
-    return coef[0] + sum(coef[2 * k - 1] * np.cos(k * x) + coef[2 * k] * np.sin(k * x)
-                         for k in range(1, (len(coef) - 1) // 2 + 1))
+    return basis(pct, (len(coef) - 1) // 2) @ coef
 
 
 def hip_height(joint_coef):
@@ -96,10 +99,7 @@ def hip_height(joint_coef):
     # hip height h with GROUND - (h + lowest) = depth in stance
     want = np.where(stance, GROUND - lowest - depth, 0.0)
     weight = np.where(stance, 1.0, 0.05)
-    x = pct / 100.0 * 2 * math.pi
-    basis = np.column_stack(
-        [np.ones_like(x)] + [f(k * x) for k in range(1, HIP_HARMONICS + 1) for f in (np.cos, np.sin)])
-    return np.linalg.lstsq(basis * weight[:, None], want * weight, rcond=None)[0]
+    return np.linalg.lstsq(basis(pct, HIP_HARMONICS) * weight[:, None], want * weight, rcond=None)[0]
 
 
 def main():
