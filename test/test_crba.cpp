@@ -3,7 +3,8 @@
 // symmetric positive definite (the factorisation succeeds and solves
 // M x = b) and M qdd + C + G = RNEA on random trees with every joint type;
 // Orocos KDL's ChainDynParam M on random chains and on the bundled and
-// test/urdf models; bad inputs, and a singular M named by its joint.
+// test/urdf models; which entries a call writes (the tree's ancestry); bad
+// inputs, and a singular M named by its joint.
 // Tolerances: jk_test_util.h (kTwoLinkTol, scale) and kdl_compare.h.
 #include "jk_test_util.h"
 #include "kdl_compare.h"
@@ -83,6 +84,42 @@ TEST_P(CategoryModel, MassMatchesKdl) {
   kdl::check_model_file(std::string(JK_SOURCE_DIR) + "/test/urdf/" + GetParam() + ".urdf", 78, kdl::kMass);
 }
 INSTANTIATE_TEST_SUITE_P(Kdl, CategoryModel, ::testing::ValuesIn(kdl::kCategoryModels));
+
+// jk_crba writes exactly the entries of coordinates on one path to the root
+// (RBDA's sparsity: an ancestor's, its own body's, a descendant's) and never
+// the others, which jk_data_create leaves 0 (core.md: what jk_data holds).
+// Oracle: the tree's ancestry, on random trees with every joint type; M
+// filled with NaN first shows what the call writes.
+TEST(Crba, WritesThePathEntriesAndLeavesTheStructuralZeros) {
+  std::mt19937 rng(31);
+  for (int trial = 0; trial < 200; trial++) {
+    jkt::RandomCase c = jkt::make_case(rng, trial);
+    const jk_model *m = c.m.get();
+    int nv = m->nv;
+    auto on_path = [m](int a, int b) {  // body a is b or one of b's ancestors
+      for (; b > 0; b = m->body_parent[b])
+        if (a == b) return true;
+      return false;
+    };
+    std::vector<bool> linked(static_cast<size_t>(nv) * nv);
+    for (int i = 0; i < nv; i++)
+      for (int j = 0; j < nv; j++) {
+        int bi = m->dof_body[i], bj = m->dof_body[j];
+        linked[i * nv + j] = on_path(bi, bj) || on_path(bj, bi);
+      }
+    ASSERT_EQ(jk_crba(m, c.d.get(), c.q.data()), JK_OK);
+    for (int k = 0; k < nv * nv; k++) {
+      if (!linked[k]) {
+        EXPECT_EQ(c.d->M[k], 0.0) << "trial " << trial << " entry " << k;
+      }
+    }
+    std::fill(c.d->M, c.d->M + nv * nv, std::nan(""));
+    ASSERT_EQ(jk_crba(m, c.d.get(), c.q.data()), JK_OK);
+    for (int k = 0; k < nv * nv; k++)
+      EXPECT_EQ(std::isfinite(c.d->M[k]), static_cast<bool>(linked[k]))
+          << "trial " << trial << " entry " << k;
+  }
+}
 
 // ---- bad input --------------------------------------------------------------
 

@@ -99,7 +99,9 @@ JK_CLONES void jk_crba_pass(const jk_model *m, jk_data *d) {
     memcpy(c + 1, m->body_mcom + 3 * i, 3 * sizeof(double));
     memcpy(c + 4, m->body_inertia + 6 * i, 6 * sizeof(double));
   }
-  memset(d->M, 0, (size_t)nv * (size_t)nv * sizeof(double));
+  /* only the entries of coordinates on one path to the root are written;
+   * the others stay the zeros of jk_data_create (clearing all nv^2 took
+   * 5 % of humanoid30's call) */
   for (int i = nb - 1; i > 0; i--) {
     int p = m->body_parent[i], adr = m->body_dofadr[i];
     /* each composite inertia goes to the parent before the walks below,
