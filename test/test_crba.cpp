@@ -92,6 +92,7 @@ INSTANTIATE_TEST_SUITE_P(Kdl, CategoryModel, ::testing::ValuesIn(kdl::kCategoryM
 // filled with NaN first shows what the call writes.
 TEST(Crba, WritesThePathEntriesAndLeavesTheStructuralZeros) {
   std::mt19937 rng(31);
+  long zeros = 0;  // structural zeros seen: the trees must have branches
   for (int trial = 0; trial < 200; trial++) {
     jkt::RandomCase c = jkt::make_case(rng, trial);
     const jk_model *m = c.m.get();
@@ -111,6 +112,7 @@ TEST(Crba, WritesThePathEntriesAndLeavesTheStructuralZeros) {
     for (int k = 0; k < nv * nv; k++) {
       if (!linked[k]) {
         EXPECT_EQ(c.d->M[k], 0.0) << "trial " << trial << " entry " << k;
+        zeros++;
       }
     }
     std::fill(c.d->M, c.d->M + nv * nv, std::nan(""));
@@ -119,6 +121,7 @@ TEST(Crba, WritesThePathEntriesAndLeavesTheStructuralZeros) {
       EXPECT_EQ(std::isfinite(c.d->M[k]), static_cast<bool>(linked[k]))
           << "trial " << trial << " entry " << k;
   }
+  EXPECT_GT(zeros, 1000);
 }
 
 // ---- bad input --------------------------------------------------------------
