@@ -523,22 +523,24 @@ double rms_about_line(const std::vector<double> &x) {
 // floating root's unused coordinates, a quaternion that never turns), a
 // straight line, a joint at rest measured with noise: rms about its
 // least-squares line at most this many times the analysis' noise estimate
-// (pure noise gives ~1), plus 1e-12 of its size for rounding -- says nothing of where a signal ends: its residual
-// lies on the noise floor from the lowest cutoff on, and as the lowest of the
-// columns it would pull the cutoff down to the search's floor.
+// (pure noise gives ~1), plus 1e-12 of its size for rounding -- says nothing
+// of where a signal ends: its residual lies on the noise floor from the
+// lowest cutoff on, and as the lowest of the columns it would pull the
+// cutoff down to the search's floor.
 constexpr double kSignalOverNoise = 2.0;
 
 // --cutoff auto: Winter's residual analysis (jk_residual_cutoff) of every
 // position column (as continuous_positions gives it), and the lowest of
 // their cutoffs for all of them and the wrenches; columns without motion
 // above their noise (kSignalOverNoise) are analysed and reported but not
-// used, and with none left the default cutoff is taken. Matched filtering needs one cutoff, and the moments need the
-// accelerations, whose noise grows with the cutoff's 2.5th power while the
-// analysis balances the positions' errors: of the columns' cutoffs the lowest
-// errs on the side that matters for kinetics (measured in
-// docs/jk_analyze.md: the highest doubled the hip's error). The search
-// stays below 0.4 times the lowest sampling rate, so that the wrenches can
-// take the cutoff too. Said on stderr, per column.
+// used, and with none left the default cutoff is taken. Matched filtering
+// needs one cutoff, and the moments need the accelerations, whose noise
+// grows with the cutoff's 2.5th power while the analysis balances the
+// positions' errors: of the columns' cutoffs the lowest errs on the side
+// that matters for kinetics (measured in docs/jk_analyze.md: the highest
+// doubled the hip's error). The search stays below 0.4 times the lowest
+// sampling rate, so that the wrenches can take the cutoff too. Said on
+// stderr, per column.
 double residual_cutoff(const jk::csv::Table &states, const std::vector<jk::csv::Table> &wrenches,
                        int order, const jk_model &m, const jk::base::Root &root) {
   const int tc = time_column(states);
