@@ -158,9 +158,13 @@ TEST(Simulation, SlidingBoxDeceleratesAtMuG) {
 
 // A base path moving the hip forward, up and sideways (m; period 1.1 s, a
 // few mm and cm/s at t = 0, so that the walk's stance poses still load the
-// foot).
-Trajectory test_base_path() {
-  return Trajectory(1.1, {{0.0, 0.0, 0.01}, {-0.004, 0.003, 0.004, -0.002, 0.001}, {0.0, 0.0, 0.002}});
+// foot); scale multiplies every coefficient.
+Trajectory test_base_path(double scale = 1.0) {
+  std::vector<std::vector<double>> coef = {
+      {0.0, 0.0, 0.01}, {-0.004, 0.003, 0.004, -0.002, 0.001}, {0.0, 0.0, 0.002}};
+  for (std::vector<double> &row : coef)
+    for (double &v : row) v *= scale;
+  return Trajectory(1.1, coef);
 }
 
 // The plate wrench equals the stated contact law applied to each point,
@@ -247,41 +251,6 @@ TEST(Simulation, PlateWrenchIsTheSumOfPointForcesAboutThePlateOrigin) {
 // Tolerance 1e-9 N m: the rounding of two computations of efforts of
 // O(10 N m). Without the base's acceleration the same check misses by
 // m a_b l (asserted > 0.05 N m: the test can fail).
-// The base's fictitious force is held over each sub-step at its midpoint,
-// as the contact is: a midpoint rule, second order in the sub-step h while
-// RK4 is fourth order in the rest. Passive swing under a moving base (the
-// path above, 4x larger: up to ~3 m/s^2), 1 s at 1 kHz with 2, 4 and 8
-// sub-steps against 64: halving h must shrink the error ~4x (asserted > 3;
-// the sub-step's start time instead of its midpoint would give 2x, first
-// order), and with the simulator's 10 sub-steps the joints stay within
-// 1e-6 rad of the reference.
-double base_path_error(int substeps, const std::vector<double> &ref, std::vector<double> *q_out) {
-  SimConfig c;
-  c.gravity = {{0, -kG, 0}};
-  c.substeps = substeps;
-  c.base_path = Trajectory(1.1, {{0.0, 0.0, 0.04}, {-0.016, 0.012, 0.016, -0.008, 0.004}, {0.0, 0.0, 0.008}});
-  Simulation s(leg3(), c);
-  const double q0[3] = {0.4, -0.6, 0.2}, qd0[3] = {0, 0, 0}, tau[3] = {0, 0, 0};
-  s.set_state(q0, qd0);
-  for (int k = 0; k < 1000; k++) EXPECT_EQ(s.step(tau), JK_OK);
-  if (q_out) q_out->assign(s.q(), s.q() + 3);
-  double e = 0;
-  for (size_t j = 0; j < ref.size(); j++) e = std::max(e, std::fabs(s.q()[j] - ref[j]));
-  return e;
-}
-
-TEST(Simulation, BasePathIsHeldAtSubStepMidpoints) {
-  std::vector<double> ref;
-  base_path_error(64, {}, &ref);
-  const double e2 = base_path_error(2, ref, nullptr), e4 = base_path_error(4, ref, nullptr),
-               e8 = base_path_error(8, ref, nullptr), e10 = base_path_error(10, ref, nullptr);
-  std::printf("moving base, passive swing after 1 s: error %.3g, %.3g, %.3g rad at 2, 4, 8 sub-steps "
-              "(ratios %.2f, %.2f), %.3g at 10\n", e2, e4, e8, e2 / e4, e4 / e8, e10);
-  EXPECT_GT(e2 / e4, 3.0);
-  EXPECT_GT(e4 / e8, 3.0);
-  EXPECT_LT(e10, 1e-6);
-}
-
 TEST(Simulation, BasePathIsTheWorldDynamicsOfATranslatingRoot) {
   SimConfig c;
   c.gravity = {{0, -kG, 0}};
@@ -322,6 +291,41 @@ TEST(Simulation, BasePathIsTheWorldDynamicsOfATranslatingRoot) {
   EXPECT_EQ(checked, 4);
   jk_data_destroy(d);
   jk_data_destroy(dw);
+}
+
+// The base's fictitious force is held over each sub-step at its midpoint,
+// as the contact is: a midpoint rule, second order in the sub-step h while
+// RK4 is fourth order in the rest. Passive swing under a moving base
+// (test_base_path scaled 4x: up to ~3 m/s^2), 1 s at 1 kHz with 2, 4 and 8
+// sub-steps against 64: halving h must shrink the error ~4x (asserted > 3;
+// the sub-step's start time instead of its midpoint would give 2x, first
+// order), and with the simulator's 10 sub-steps the joints stay within
+// 1e-6 rad of the reference.
+double base_path_error(int substeps, const std::vector<double> &ref, std::vector<double> *q_out) {
+  SimConfig c;
+  c.gravity = {{0, -kG, 0}};
+  c.substeps = substeps;
+  c.base_path = test_base_path(4.0);
+  Simulation s(leg3(), c);
+  const double q0[3] = {0.4, -0.6, 0.2}, qd0[3] = {0, 0, 0}, tau[3] = {0, 0, 0};
+  s.set_state(q0, qd0);
+  for (int k = 0; k < 1000; k++) EXPECT_EQ(s.step(tau), JK_OK);
+  if (q_out) q_out->assign(s.q(), s.q() + 3);
+  double e = 0;
+  for (size_t j = 0; j < ref.size(); j++) e = std::max(e, std::fabs(s.q()[j] - ref[j]));
+  return e;
+}
+
+TEST(Simulation, BasePathIsHeldAtSubStepMidpoints) {
+  std::vector<double> ref;
+  base_path_error(64, {}, &ref);
+  const double e2 = base_path_error(2, ref, nullptr), e4 = base_path_error(4, ref, nullptr),
+               e8 = base_path_error(8, ref, nullptr), e10 = base_path_error(10, ref, nullptr);
+  std::printf("moving base, passive swing after 1 s: error %.3g, %.3g, %.3g rad at 2, 4, 8 sub-steps "
+              "(ratios %.2f, %.2f), %.3g at 10\n", e2, e4, e8, e2 / e4, e4 / e8, e10);
+  EXPECT_GT(e2 / e4, 3.0);
+  EXPECT_GT(e4 / e8, 3.0);
+  EXPECT_LT(e10, 1e-6);
 }
 
 // Tracking without contact. With the model's own inverse dynamics as
